@@ -1,0 +1,20 @@
+#pragma once
+// Formats evaluation results as JSON (machine-readable) or a table (people).
+#include <ostream>
+#include <vector>
+
+#include "magtensor/evaluation/evaluation.hpp"
+
+namespace magtensor {
+
+struct EvalReport {
+  std::string scenario_name;
+  std::string scenario_file;
+  std::size_t samples = 0;
+  std::vector<MethodEvaluation> methods;
+};
+
+void writeJson(const EvalReport& report, std::ostream& out);
+void writeTable(const EvalReport& report, std::ostream& out);
+
+}  // namespace magtensor

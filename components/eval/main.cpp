@@ -1,0 +1,43 @@
+// magtensor-eval: simulate, identify, compensate and score in one process (no DDS).
+#include <algorithm>
+#include <iostream>
+
+#include "eval_options.hpp"
+#include "eval_report.hpp"
+#include "magtensor/scenario/scenario_xml.hpp"
+
+int main(int argc, char** argv) {
+  using namespace magtensor;
+  try {
+    const EvalOptions opt = parseEvalOptions({argv + 1, argv + argc});
+    if (opt.help) {
+      std::cout << evalUsage();
+      return 0;
+    }
+    const std::vector<std::string> known = evaluationMethods();
+    for (const auto& m : opt.methods)
+      if (std::find(known.begin(), known.end(), m) == known.end()) {
+        std::string list;
+        for (const auto& k : known) list += " " + k;
+        throw UsageError("unknown method '" + m + "'; known:" + list);
+      }
+    const Scenario scenario = loadScenarioFile(opt.scenario);
+    const auto samples = Simulator(scenario).run();
+    EvalReport report{scenario.name, opt.scenario, samples.size(), {}};
+    IdentificationOptions id_options;
+    id_options.seed = opt.seed;
+    for (const auto& m : opt.methods.empty() ? known : opt.methods)
+      report.methods.push_back(evaluateMethod(m, scenario, samples, id_options));
+    if (opt.json)
+      writeJson(report, std::cout);
+    else
+      writeTable(report, std::cout);
+    return 0;
+  } catch (const UsageError& e) {
+    std::cerr << "magtensor-eval: " << e.what() << "\n" << evalUsage();
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "magtensor-eval: " << e.what() << "\n";
+    return 1;
+  }
+}
