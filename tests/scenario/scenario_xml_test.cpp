@@ -216,6 +216,8 @@ TEST(MalformedScenario, IsRefusedNamingLineAndElement) {
        "'inf' is not a finite number"},
       {"non-numeric", "20000 1000 45000", "20000 abc 45000", "scenario/environment/earth_field",
        "abc", "'abc' is not a number"},
+      {"two signs", "20000 1000 45000", "20000 +-1000 45000", "scenario/environment/earth_field",
+       "+-1000", "'+-1000' is not a number"},
       {"number with unit glued on", "20000 1000 45000", "20000 1000 45000nT",
        "scenario/environment/earth_field", "45000nT", "'45000nT' is not a number"},
       {"2 numbers instead of 3", "<scale>-0.013 0.001 0.009</scale>", "<scale>-0.013 0.001</scale>",
@@ -347,6 +349,30 @@ TEST(MalformedScenario, MissingFileIsRefusedNamingIt) {
   } catch (const ScenarioError& e) {
     EXPECT_EQ(e.file(), path);
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioSpellings, SignsExponentsLayoutCommentsAndSensorOrderAreAccepted) {
+  const std::string paper = readText(kScenarioDir + "paper.xml");
+  std::string text = paper;
+  auto replace = [&text](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  replace("20000 1000 45000", "\n  +2e4\t1000 <!-- east -->\n 45000.0 ");
+  // Sensor 4 first: sensors are matched by id, not by order.
+  const std::string s4 = sensorBlock(text, 4);
+  replace(s4, "");
+  replace("<sensor id=\"1\">", s4 + "\n<sensor id=\"1\">");
+  ASSERT_LT(text.find("<sensor id=\"4\">"), text.find("<sensor id=\"1\">"));
+
+  const Scenario a = parseScenarioXml(paper, "paper.xml");
+  const Scenario b = parseScenarioXml(text, "paper.xml");
+  expectVecNear(b.environment.earth_field, a.environment.earth_field, 0, "Earth field");
+  for (int i = 0; i < 4; ++i) {
+    expectVecNear(b.sensors[i].position, a.sensors[i].position, 0, "position");
+    expectVecNear(b.sensors[i].errors.misalignment, a.sensors[i].errors.misalignment, 0, "αβγ");
   }
 }
 

@@ -159,7 +159,7 @@ class Reader {
   double number(const Node& n, const std::string& token) const {
     const char* b = token.data();
     const char* e = b + token.size();
-    if (b != e && *b == '+') ++b;
+    if (b != e && *b == '+' && e - b > 1 && b[1] != '-') ++b;  // from_chars takes no '+'
     double v = 0.0;
     const auto r = std::from_chars(b, e, v);
     if (r.ec != std::errc() || r.ptr != e || b == e)
