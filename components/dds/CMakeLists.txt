@@ -1,0 +1,15 @@
+find_package(Threads REQUIRED)
+# Middleware layer: the one small DDS interface the components use (participant from a named
+# profile, typed publishers/subscribers, status topic, signals, structured logs, config/CLI,
+# core <-> IDL conversions).
+add_library(magtensor_dds
+  src/log.cpp
+  src/shutdown.cpp
+  src/participant.cpp
+  src/config.cpp
+  src/status.cpp
+  src/convert.cpp
+)
+target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_scenario magtensor_core
+  tinyxml2::tinyxml2 fastrtps fastcdr Threads::Threads)

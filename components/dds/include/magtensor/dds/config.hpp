@@ -1,0 +1,120 @@
+#pragma once
+// Per-process configuration (deploy/config/*.xml, read with tinyxml2) and command-line
+// overrides. The common part, shared by every component:
+//   <magtensor_component type="compensation" name="compensation">
+//     <dds domain="0" qos_file="../qos/magtensor.xml" participant_profile="magtensor_participant"/>
+//     <topic role="raw_sample" name="magtensor/raw_array_sample" profile="sensor_10hz"/>   (optional)
+//     <status period_ms="1000"/>  <log level="info"/>
+//     <compensation> ... component-specific element ... </compensation>
+//   </magtensor_component>
+// Relative paths are relative to the config file. Errors read "<file>:<line>: <element>: <problem>".
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <tinyxml2.h>
+
+#include "magtensor/core/geometry.hpp"
+#include "magtensor/scenario/scenario.hpp"
+
+namespace magtensor::dds {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Topic roles and their defaults (idl/TOPICS.md is the reference for other applications).
+struct TopicSettings {
+  std::string name;
+  std::string profile;
+};
+// Roles: raw_sample navigation truth tensor calibration calibration_request target_estimate status.
+TopicSettings defaultTopic(const std::string& role);
+std::vector<std::string> topicRoles();
+
+struct ComponentConfig {
+  std::string file;            // config file read ("" when none)
+  std::string directory;       // its directory, for relative paths
+  std::string type;            // component type ("acquisition", ...)
+  std::string name;            // component name, unique in the domain (status key)
+  int domain = 0;
+  std::string qos_file;
+  std::string participant_profile = "magtensor_participant";
+  std::map<std::string, TopicSettings> topics;  // overrides by role
+  int status_period_ms = 1000;
+  std::string log_level = "info";
+
+  TopicSettings topic(const std::string& role) const;  // override or default
+  std::string resolvePath(const std::string& path) const;
+};
+
+// XML helpers that name file, line and element in their errors.
+class XmlConfig {
+ public:
+  // Reads `path`; its root must be <magtensor_component type="expected_type">.
+  XmlConfig(const std::string& path, const std::string& expected_type);
+  const tinyxml2::XMLElement* root() const { return doc_.RootElement(); }
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const tinyxml2::XMLElement* e, const std::string& problem) const;
+  const tinyxml2::XMLElement* child(const tinyxml2::XMLElement* parent, const char* name,
+                                    bool required) const;
+  std::optional<std::string> attr(const tinyxml2::XMLElement* e, const char* name) const;
+  std::string requireAttr(const tinyxml2::XMLElement* e, const char* name) const;
+  double number(const tinyxml2::XMLElement* e, const char* name) const;  // required, finite
+  double number(const tinyxml2::XMLElement* e, const char* name, double fallback) const;
+  long integer(const tinyxml2::XMLElement* e, const char* name, long fallback) const;
+  bool boolean(const tinyxml2::XMLElement* e, const char* name, bool fallback) const;
+
+  ComponentConfig common() const;
+
+ private:
+  std::string file_;
+  tinyxml2::XMLDocument doc_;
+};
+
+// Tetrahedron geometry of an array, from <array id="1" scenario="..."/> (nominal sensor
+// positions of a scenario file) or four <sensor index="1" x="" y="" z=""/> children (m).
+struct ArraySettings {
+  std::uint32_t id = 1;
+  SensorVectors positions{};
+  std::optional<Scenario> scenario;  // when read from a scenario file
+};
+ArraySettings readArray(const XmlConfig& xml, const tinyxml2::XMLElement* array_element,
+                        const ComponentConfig& common);
+
+// Command line: common options (--config --name --domain --qos --log-level --help) plus
+// component options. Unknown options are refused with their name.
+class CommandLine {
+ public:
+  CommandLine(std::string program, std::string summary);
+  // An option with a value: --flag VALUE.
+  void add(const std::string& flag, const std::string& metavar, const std::string& help,
+           std::function<void(const std::string&)> apply);
+  // Parses argv. Returns false when --help was given (help already printed on stdout).
+  bool parse(int argc, char** argv);
+  std::string help() const;
+
+  // Values of the common options (empty/unset when not given).
+  std::string config_file;
+  std::optional<std::string> name, qos_file, log_level;
+  std::optional<int> domain;
+  void applyCommon(ComponentConfig& c) const;
+
+ private:
+  struct Option {
+    std::string flag, metavar, help;
+    std::function<void(const std::string&)> apply;
+  };
+  std::string program_, summary_;
+  std::vector<Option> options_;
+};
+
+double parseNumber(const std::string& text, const std::string& what);  // throws naming `what`
+
+}  // namespace magtensor::dds

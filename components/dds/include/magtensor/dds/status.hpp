@@ -1,0 +1,52 @@
+#pragma once
+// Component status: counters (received, published, rejected with reasons) and state, published
+// on the status topic (one instance per component, key = component name) every period and on
+// every state change.
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "magtensor/dds/config.hpp"
+
+namespace magtensor::dds {
+
+enum class ComponentState { Starting, Running, Idle, Error, Stopping };
+const char* toString(ComponentState s);
+
+// Thread-safe counters, DDS-free (the logic classes and tests use them directly).
+class Counters {
+ public:
+  void received(std::uint64_t n = 1);
+  void published(std::uint64_t n = 1);
+  void rejected(const std::string& reason, std::uint64_t n = 1);
+  struct Snapshot {
+    std::uint64_t received = 0, published = 0, rejected = 0;
+    std::map<std::string, std::uint64_t> reasons;
+  };
+  Snapshot snapshot() const;
+
+ private:
+  mutable std::mutex mutex_;
+  Snapshot s_;
+};
+
+class Participant;
+
+class StatusReporter {
+ public:
+  StatusReporter(Participant& p, const ComponentConfig& config, Counters& counters);
+  ~StatusReporter();
+  void setState(ComponentState state, const std::string& detail = "");
+  ComponentState state() const;
+  // Publishes when the period has elapsed since the last publication (call from the main loop).
+  void tick();
+  void publishNow();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace magtensor::dds

@@ -1,0 +1,361 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  magtensor QoS profiles (Fast DDS 2.9 XML). Every process loads this file and creates its
+  entities by profile name (deploy/config/*.xml name the profiles; idl/TOPICS.md lists which
+  profile each topic uses). In Fast DDS 2.x profiles the history QoS sits under <topic>.
+  Each data_writer profile has a data_reader twin of the same name with the same QoS, so
+  offered and requested QoS match by construction.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host),
+         so the processes run on one host or spread over several vehicle computers unchanged.
+         The domain id is not part of the profile: each process config sets it. -->
+    <participant profile_name="magtensor_participant">
+      <rtps>
+        <name>magtensor</name>
+      </rtps>
+    </participant>
+
+    <!-- Raw array samples, navigation and truth at 10 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 100: 10 s of samples at 10 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.25 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
+    <data_writer profile_name="sensor_10hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>250000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_writer>
+
+    <!-- Gradient tensors at the 10 Hz sample rate. Same reasoning as sensor_10hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 100 (10 s), deadline 0.25 s = 2.5 sample periods. -->
+    <data_writer profile_name="tensor_10hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>250000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_writer>
+
+    <!-- Raw array samples, navigation and truth at 100 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 1000: 10 s of samples at 100 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.025 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
+    <data_writer profile_name="sensor_100hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>25000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_writer>
+
+    <!-- Gradient tensors at the 100 Hz sample rate. Same reasoning as sensor_100hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 1000 (10 s), deadline 0.025 s = 2.5 sample periods. -->
+    <data_writer profile_name="tensor_100hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>25000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_writer>
+
+    <!-- Calibration (identification output). RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1: the
+         writer keeps the current parameters per array and hands them to any compensator that
+         starts later; older versions are of no use to anyone. -->
+    <data_writer profile_name="calibration">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <!-- Calibration requests (segment start/stop, identify now). RELIABLE: a lost "stop" would
+         corrupt a segment. VOLATILE: an old request must not be replayed to an identifier that
+         starts later. KEEP_LAST 32: a burst of requests is never overwritten before delivery. -->
+    <data_writer profile_name="calibration_request">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <!-- Target estimates (localiser output, a few per pass). RELIABLE + TRANSIENT_LOCAL +
+         KEEP_LAST 16: an operator console joining late still sees the recent estimates. -->
+    <data_writer profile_name="target_estimate">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>16</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <!-- Component status, one instance per component, published about once a second.
+         AUTOMATIC liveliness with a 3 s lease (announced every 1 s): a crashed or hung process
+         is reported as not alive by every status reader within 3 s. TRANSIENT_LOCAL +
+         KEEP_LAST 1: a monitor that starts late sees each component's last status at once.
+         RELIABLE so the final STOPPING state is not lost. -->
+    <data_writer profile_name="status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>1</sec><nanosec>0</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+
+    <!-- Raw array samples, navigation and truth at 10 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 100: 10 s of samples at 10 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.25 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
+    <data_reader profile_name="sensor_10hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>250000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Gradient tensors at the 10 Hz sample rate. Same reasoning as sensor_10hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 100 (10 s), deadline 0.25 s = 2.5 sample periods. -->
+    <data_reader profile_name="tensor_10hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>100</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>250000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Raw array samples, navigation and truth at 100 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 1000: 10 s of samples at 100 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.025 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
+    <data_reader profile_name="sensor_100hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>25000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Gradient tensors at the 100 Hz sample rate. Same reasoning as sensor_100hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 1000 (10 s), deadline 0.025 s = 2.5 sample periods. -->
+    <data_reader profile_name="tensor_100hz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>25000000</nanosec></period>
+        </deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Calibration (identification output). RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1: the
+         writer keeps the current parameters per array and hands them to any compensator that
+         starts later; older versions are of no use to anyone. -->
+    <data_reader profile_name="calibration">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Calibration requests (segment start/stop, identify now). RELIABLE: a lost "stop" would
+         corrupt a segment. VOLATILE: an old request must not be replayed to an identifier that
+         starts later. KEEP_LAST 32: a burst of requests is never overwritten before delivery. -->
+    <data_reader profile_name="calibration_request">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Target estimates (localiser output, a few per pass). RELIABLE + TRANSIENT_LOCAL +
+         KEEP_LAST 16: an operator console joining late still sees the recent estimates. -->
+    <data_reader profile_name="target_estimate">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>16</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Component status, one instance per component, published about once a second.
+         AUTOMATIC liveliness with a 3 s lease (announced every 1 s): a crashed or hung process
+         is reported as not alive by every status reader within 3 s. TRANSIENT_LOCAL +
+         KEEP_LAST 1: a monitor that starts late sees each component's last status at once.
+         RELIABLE so the final STOPPING state is not lost. -->
+    <data_reader profile_name="status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>1</sec><nanosec>0</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+  </profiles>
+</dds>
