@@ -1,0 +1,61 @@
+// joint: manoeuvre rows (all 9 entries, §6) and target-window constraint rows (§5) in one
+// bounded problem.
+//
+// Weighting. The two blocks have different error levels: manoeuvre rows only carry noise,
+// whereas window rows also carry the model error of the constraints — G_ideal is the gradient
+// averaged along the edges, symmetric and traceless only to O(L/R) (§2), tens of nT/m near the
+// target. Rows are weighted by 1/σ of their block, with σ estimated from the block's RMS residual
+// after an unweighted first pass (variance-component estimation, one iteration), floored at 1e-9
+// of the block's RMS right-hand side so noise-free data stays finite.
+#include <cstdio>
+
+#include "../methods.hpp"
+#include "magtensor/identification/bounded_least_squares.hpp"
+#include "magtensor/identification/bounds.hpp"
+
+namespace magtensor::detail {
+
+Calibration joint(const IdentificationInput& in) {
+  const std::string method = "joint";
+  requireSamples(in.manoeuvre, 4, method, "manoeuvre");
+  requireSamples(in.target_window, 1, method, "target-window");
+  requireFinite(in.manoeuvre, "manoeuvre");
+  requireFinite(in.target_window, "target window");
+  requireAttitudeVariation(in.manoeuvre, method);
+  const EfBounds bounds = efBounds(in.ranges, in.geometry);
+
+  const LinearProblem manoeuvre = uniformFieldRows(in.geometry, in.manoeuvre);
+  const LinearProblem window = seedConstraintRows(in.geometry, in.target_window);
+  LinearProblem first = manoeuvre;
+  first.append(window);
+  const EfVector theta1 = analyseRank(first).minimumNorm();
+  auto rms = [](const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); };
+  const double floor = 1e-9 * std::max(rms(manoeuvre.y), rms(window.y)) + 1e-300;
+  const double sigma_m = std::max(manoeuvre.residualRms(theta1), floor);
+  const double sigma_w = std::max(window.residualRms(theta1), floor);
+  const double window_weight = sigma_m / sigma_w;  // manoeuvre rows keep weight 1
+
+  LinearProblem problem = manoeuvre;
+  problem.append(window, window_weight);
+  const RankAnalysis analysis = analyseRank(problem);
+  const BoundedSolution sol = solveBoundedLeastSquares(analysis, bounds);
+
+  LinearProblem unweighted = manoeuvre;
+  unweighted.append(window);
+  Calibration cal;
+  cal.kind = CalibrationKind::Linearised;
+  cal.ef = EfParameters::fromVector(sol.theta);
+  fillRank(cal, analysis);
+  cal.residual_rms = unweighted.residualRms(sol.theta);
+  cal.samples_used = in.manoeuvre.size() + in.target_window.size();
+  char weights[200];
+  std::snprintf(weights, sizeof weights,
+                "; block sigmas manoeuvre %.3g, window %.3g nT/m, window rows weighted %.3g",
+                sigma_m, sigma_w, window_weight);
+  cal.solver_status = "Ipopt " + sol.status + " (" + std::to_string(sol.active_bounds) +
+                      " bounds active)" + weights;
+  cal.iterations = sol.iterations;
+  return cal;
+}
+
+}  // namespace magtensor::detail
