@@ -1,0 +1,58 @@
+#pragma once
+// Localisation accuracy on simulated data (issue 5): the figures magtensor-eval reports in its
+// JSON `localisation` object. Truth is used only to score, never to estimate.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "magtensor/localisation/localiser.hpp"
+#include "magtensor/scenario/simulator.hpp"
+
+namespace magtensor {
+
+struct LocalisationFigures {
+  std::size_t candidates = 0;  // samples within max_range_m of the target (truth)
+  std::size_t samples = 0;     // of those, samples with an estimate (closed form: not refused;
+                               // refined: quality usable())
+  double position_error_median_percent = 0.0;  // |x0 − x0_true| / range · 100 (NaN if none)
+  double position_error_p90_percent = 0.0;
+  double moment_error_median_percent = 0.0;    // |m − m_true| / |m_true| · 100
+  std::string refusals;  // most frequent refusal reason with its count, empty if none
+};
+
+struct LocalisationEvaluation {
+  LocalisationFigures closed_form;
+  LocalisationFigures refined;
+  std::optional<BackgroundEstimate> background;  // what was used
+  std::string background_error;                  // why there was none
+};
+
+struct LocalisationEvaluationOptions {
+  double max_range_m = 60.0;  // score samples whose array centroid is within this of the target
+  LocaliserOptions localiser = defaultLocaliser();
+  static LocaliserOptions defaultLocaliser() {
+    LocaliserOptions o;
+    o.background.fallback_quietest = 50;  // uncompensated data has no near-zero tensor
+    return o;
+  }
+};
+
+// Over a full simulated run (all segments, in order):
+//  1. builds every sample's observation under `calibration` (makeObservation);
+//  2. estimates the background from all of them (estimateBackground; fallback to the quietest
+//     samples allowed, reported in `background`);
+//  3. runs a Localiser with that background over the samples in order (window reset at each
+//     segment change), and scores the samples whose centroid (truth) is within max_range_m of
+//     the nearest target (truth): closed form and refined estimates separately.
+// Call it once with the default compensation (→ closed_form, refined) and once with
+// Calibration{} (kind None → uncompensated_closed_form, uncompensated_refined).
+LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& samples,
+                                            const Tetrahedron& geometry,
+                                            const Calibration& calibration,
+                                            const LocalisationEvaluationOptions& options = {});
+
+// Median and p-quantile (linear interpolation) of a set; NaN when empty.
+double quantile(std::vector<double> values, double p);
+
+}  // namespace magtensor

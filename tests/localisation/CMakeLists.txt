@@ -1,0 +1,9 @@
+# Localisation estimators (issue 5): analytic cases, derivatives, refusals, reference scenario.
+magtensor_add_gtest(magtensor-test-localisation
+  SOURCES closed_form_test.cpp refinement_test.cpp background_test.cpp
+  LIBS magtensor_localisation
+  LABELS localisation)
+magtensor_add_gtest(magtensor-test-localisation-reference
+  SOURCES reference_scenario_test.cpp
+  LIBS magtensor_localisation magtensor_scenario
+  LABELS localisation)

@@ -1,0 +1,152 @@
+// Accuracy on the reference scenario (deploy/scenarios/paper.xml, METHOD §8; issue 5): samples
+// within 60 m of the target, after compensation and before it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "magtensor/localisation/localisation_metrics.hpp"
+#include "magtensor/scenario/scenario_xml.hpp"
+
+namespace magtensor {
+namespace {
+
+struct Reference {
+  Scenario scenario;
+  Simulator simulator;
+  std::vector<SimulatedSample> samples;
+  Reference()
+      : scenario(loadScenarioFile(MAGTENSOR_SOURCE_DIR "/deploy/scenarios/paper.xml")),
+        simulator(scenario),
+        samples(simulator.run()) {}
+};
+const Reference& reference() {
+  static const Reference r;
+  return r;
+}
+
+// What a perfect sensor-level calibration finds (§6).
+Calibration exactSensorLevel() {
+  Calibration cal;
+  cal.method = "exact_sensor_level";
+  cal.kind = CalibrationKind::SensorLevel;
+  for (int i = 0; i < kSensorCount; ++i)
+    cal.sensors[i] = SensorCorrection::inverseOf(reference().simulator.responses()[i]);
+  return cal;
+}
+
+// The true sensor errors as E, F (§4).
+Calibration trueLinearised() {
+  std::array<Mat3, kSensorCount> K;
+  SensorVectors C;
+  for (int i = 0; i < kSensorCount; ++i) {
+    K[i] = reference().simulator.responses()[i].M - Mat3::Identity();
+    C[i] = reference().simulator.responses()[i].c;
+  }
+  Calibration cal;
+  cal.method = "true_linearised";
+  cal.kind = CalibrationKind::Linearised;
+  cal.ef = efFromSensorErrors(K, C, reference().simulator.geometry().edgesInverse());
+  return cal;
+}
+
+void print(const char* name, const LocalisationFigures& f) {
+  std::printf("%-34s samples %3zu/%3zu  position median %8.4f %%  p90 %8.4f %%  moment median %8.4f %%  %s\n",
+              name, f.samples, f.candidates, f.position_error_median_percent,
+              f.position_error_p90_percent, f.moment_error_median_percent, f.refusals.c_str());
+}
+
+LocalisationEvaluation evaluate(const Calibration& cal) {
+  return evaluateLocalisation(reference().samples, reference().simulator.geometry(), cal);
+}
+
+TEST(ReferenceScenario, CompensatedAccuracyMeetsIssueFive) {
+  const LocalisationEvaluation ev = evaluate(exactSensorLevel());
+  print("sensor-level closed form", ev.closed_form);
+  print("sensor-level refined", ev.refined);
+  ASSERT_TRUE(ev.background) << ev.background_error;
+  std::printf("background %s: (%.3f %.3f %.3f) nT\n", ev.background->note.c_str(),
+              ev.background->field_world.x(), ev.background->field_world.y(),
+              ev.background->field_world.z());
+  // The background comes from the manoeuvre's quiet samples and is within noise of the truth.
+  EXPECT_FALSE(ev.background->fallback);
+  EXPECT_EQ(ev.background->samples, 400u);
+  // Within noise of the truth at the manoeuvre, which includes the target's 0.03 nT there.
+  const auto& man = reference().samples.front();
+  ASSERT_EQ(man.sample.phase, Phase::CalibrationManoeuvre);
+  const Vec3 truth = reference().scenario.environment.field(man.truth.centroid_world);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LT(std::abs(ev.background->field_world[a] - truth[a]),
+              4 * ev.background->standard_error[a]) << "axis " << a;
+  }
+  // The attitude model agrees (sensor-level calibrated readings: world-constant background).
+  EXPECT_TRUE(ev.background->attitude_model);
+  const Quat pass_attitude = reference().samples.back().sample.pose.attitude;
+  EXPECT_LT((ev.background->worldField(pass_attitude) - truth).norm(), 0.02);
+
+  // Sensor 1 passes (x, 30, 20), x ∈ [−100, 100] m, 250 samples: |x| ≤ ~48 m is within 60 m.
+  EXPECT_GT(ev.closed_form.candidates, 100u);
+  EXPECT_EQ(ev.closed_form.samples, ev.closed_form.candidates);
+  EXPECT_EQ(ev.refined.samples, ev.refined.candidates);
+  EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
+  EXPECT_LE(ev.refined.position_error_median_percent, 0.5);
+  EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
+}
+
+TEST(ReferenceScenario, LinearisedCompensationAlsoLocalises) {
+  const LocalisationEvaluation ev = evaluate(trueLinearised());
+  print("true E/F closed form", ev.closed_form);
+  print("true E/F refined", ev.refined);
+  ASSERT_TRUE(ev.background) << ev.background_error;
+  EXPECT_EQ(ev.closed_form.samples, ev.closed_form.candidates);
+  EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
+  EXPECT_LE(ev.refined.position_error_median_percent, 2.0);
+}
+
+TEST(ReferenceScenario, UncompensatedIsReportedAndWorse) {
+  const LocalisationEvaluation comp = evaluate(exactSensorLevel());
+  const LocalisationEvaluation raw = evaluate(Calibration{});
+  print("uncompensated closed form", raw.closed_form);
+  print("uncompensated refined", raw.refined);
+  ASSERT_TRUE(raw.background) << raw.background_error;
+  std::printf("uncompensated background %s\n", raw.background->note.c_str());
+  // A raw tensor is never near zero (the instrument's own error): the fallback is flagged.
+  EXPECT_TRUE(raw.background->fallback);
+  EXPECT_EQ(raw.closed_form.candidates, comp.closed_form.candidates);
+  if (raw.closed_form.samples > 0) {
+    EXPECT_GT(raw.closed_form.position_error_median_percent,
+              comp.closed_form.position_error_median_percent);
+  }
+  if (raw.refined.samples > 0) {
+    EXPECT_GT(raw.refined.position_error_median_percent,
+              comp.refined.position_error_median_percent);
+  }
+}
+
+TEST(ReferenceScenario, StreamingLocaliserLearnsTheBackgroundFromTheManoeuvre) {
+  // The process's path: no batch background, quiet manoeuvre samples feed the accumulator.
+  const Calibration cal = exactSensorLevel();
+  const Tetrahedron& g = reference().simulator.geometry();
+  LocaliserOptions opt;
+  opt.refine = false;
+  Localiser loc(g, opt);
+  std::size_t quiet = 0, estimates = 0;
+  std::vector<double> errors;
+  for (const auto& s : reference().samples) {
+    const auto out = loc.process(makeObservation(cal, g, s.sample.pose, s.sample.raw));
+    quiet += out.background_sample;
+    if (out.closed_form) {
+      ++estimates;
+      const double range = (s.truth.centroid_world - s.truth.targets[0].position).norm();
+      if (range <= 60.0)
+        errors.push_back((out.closed_form->dipole.position - s.truth.targets[0].position).norm() /
+                         range * 100);
+    }
+  }
+  EXPECT_EQ(quiet, 400u);
+  ASSERT_TRUE(loc.background());
+  EXPECT_GT(estimates, errors.size());  // also beyond 60 m, within the 150 m gate
+  EXPECT_LE(quantile(errors, 0.5), 2.0);
+}
+
+}  // namespace
+}  // namespace magtensor
