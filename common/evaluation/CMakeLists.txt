@@ -1,7 +1,3 @@
-# TEMPORARY while the identification library is written in parallel; removed once it lands.
-if(NOT TARGET magtensor_identification)
-  return()
-endif()
 # The offline chain (simulate, identify, compensate, score) shared by magtensor-eval and tests.
 add_library(magtensor_evaluation src/evaluation.cpp)
 target_include_directories(magtensor_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,3 @@
-if(NOT TARGET magtensor_evaluation)
-  return()
-endif()
 # magtensor-eval: the whole chain in one process, no DDS (core issue, identification issue).
 add_library(magtensor_eval_report eval_report.cpp json_writer.cpp)
 target_include_directories(magtensor_eval_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

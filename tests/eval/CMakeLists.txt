@@ -1,0 +1,12 @@
+# magtensor-eval as a user runs it: the JSON contract of the core issue and its errors.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME eval.json_none_and_truth
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_eval.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/paper.xml)
+set_tests_properties(eval.json_none_and_truth PROPERTIES LABELS eval TIMEOUT 300)
+
+magtensor_add_gtest(magtensor-test-eval-options
+  SOURCES eval_options_test.cpp ${MAGTENSOR_SOURCE_DIR}/components/eval/eval_options.cpp
+  LIBS magtensor_eval_report
+  LABELS eval)
+target_include_directories(magtensor-test-eval-options PRIVATE ${MAGTENSOR_SOURCE_DIR}/components/eval)
