@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 
 #include "methods.hpp"
 
@@ -57,6 +58,13 @@ void checkAttitudes(const IdentificationInput& input, const std::string& method)
       throw IdentificationError(method + ": manoeuvre attitude " + std::to_string(s) +
                                 " is not a finite unit quaternion");
   }
+}
+
+std::string describe(const BoundedSolution& sol) {
+  char text[200];
+  std::snprintf(text, sizeof text, "Ipopt %s, %d bounds active%s", sol.status.c_str(),
+                sol.active_bounds, sol.polished ? ", active-set polished" : "");
+  return text;
 }
 
 void fillRank(Calibration& cal, const RankAnalysis& analysis) {

@@ -1,7 +1,7 @@
 // Ipopt solver for the bounded linear least-squares problems of every E/F method (see
-// bounded_least_squares.hpp). Variables ω (reduced coordinates scaled by ‖b‖, so O(1)):
-//   θ = ‖b‖ T ω,   f(ω) = ‖ω‖² − 2 b̂ᵀω  (= (‖J θ − y‖² − const)/‖b‖²),   b̂ = b/‖b‖
-//   g_i(ω) = θ_i / s_i ∈ [lo_i/s_i, hi_i/s_i],  s_i = max(|lo_i|, |hi_i|)
+// bounded_least_squares.hpp). Variables z (O(1) by construction), a quadratic objective
+//   f(z) = ‖z‖² − 2 z0ᵀz  (Hessian 2I)
+// and linear constraints g(z) = C z ∈ [g_lo, g_hi] (the box on θ, each row scaled by its bound).
 #include <cmath>
 
 #include <coin/IpTNLP.hpp>
@@ -154,22 +154,26 @@ BoundedSolution solveBoundedLeastSquares(const RankAnalysis& a, const EfBounds& 
   checkBounds(bounds);
   if (a.rank == 0)
     throw IdentificationError("identification problem determines no combination (rank 0)");
+  const Eigen::Index n = a.rank;
+  // z = w/‖b‖, so f(z) = ‖z − z0‖² − 1 with z0 = b/‖b‖ a unit vector (Hessian 2I).
   const double bnorm = a.b.norm() > 0.0 ? a.b.norm() : 1.0;
-  const Eigen::VectorXd b_hat = a.b / bnorm;
+  const Eigen::VectorXd z0 = a.b / bnorm;
+  const Eigen::MatrixXd theta_of_z = bnorm * a.determined;  // θ = theta_of_z · z
   const Eigen::VectorXd s = bounds.lo.cwiseAbs().cwiseMax(bounds.hi.cwiseAbs());
-  const Eigen::MatrixXd C = s.cwiseInverse().asDiagonal() * (bnorm * a.determined);
+  const Eigen::MatrixXd C = s.cwiseInverse().asDiagonal() * theta_of_z;
   const Eigen::VectorXd g_lo = bounds.lo.cwiseQuotient(s), g_hi = bounds.hi.cwiseQuotient(s);
+  const Eigen::VectorXd width = g_hi - g_lo;
+  auto feasible = [&](const Eigen::VectorXd& z, double margin) {
+    const Eigen::VectorXd g = C * z;
+    return ((g - g_lo).array() >= margin * width.array()).all() &&
+           ((g_hi - g).array() >= margin * width.array()).all();
+  };
 
   // Start at the unbounded optimum if it lies well inside the box, else at θ = 0 (the centre
   // of the symmetric box from efBounds).
-  const Eigen::VectorXd g0 = C * b_hat;
-  const Eigen::VectorXd margin = 1e-3 * (g_hi - g_lo);
-  const bool inside = ((g0 - g_lo).array() > margin.array()).all() &&
-                      ((g_hi - g0).array() > margin.array()).all();
-  const Eigen::VectorXd start = inside ? b_hat : Eigen::VectorXd::Zero(a.rank);
-
+  const Eigen::VectorXd start = feasible(z0, 1e-3) ? z0 : Eigen::VectorXd::Zero(n);
   Ipopt::SmartPtr<detail::ReducedLeastSquares> nlp =
-      new detail::ReducedLeastSquares(C, b_hat, g_lo, g_hi, start);
+      new detail::ReducedLeastSquares(C, z0, g_lo, g_hi, start);
   auto app = detail::makeIpopt(1e-12, true);
   if (app->Initialize() != Ipopt::Solve_Succeeded)
     throw IdentificationError("Ipopt failed to initialise");
@@ -179,11 +183,47 @@ BoundedSolution solveBoundedLeastSquares(const RankAnalysis& a, const EfBounds& 
   out.iterations = Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
   if (!detail::ipoptSucceeded(status))
     throw IdentificationError("Ipopt did not solve the bounded least-squares problem: " + out.status);
-  out.theta = bnorm * (a.determined * nlp->solution());
+  Eigen::VectorXd z = nlp->solution();
+
+  // Active-set polish: min ‖z − z0‖² subject to C_A z = bound_A.
+  const Eigen::VectorXd g = C * z;
+  std::vector<Eigen::Index> active;
+  std::vector<double> target, side;
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    if (g[i] - g_lo[i] <= 1e-7 * width[i]) {
+      active.push_back(i);
+      target.push_back(g_lo[i]);
+      side.push_back(1.0);
+    } else if (g_hi[i] - g[i] <= 1e-7 * width[i]) {
+      active.push_back(i);
+      target.push_back(g_hi[i]);
+      side.push_back(-1.0);
+    }
+  }
+  Eigen::VectorXd polished = z0;
+  bool ok = true;
+  if (!active.empty()) {
+    const auto na = static_cast<Eigen::Index>(active.size());
+    Eigen::MatrixXd CA(na, n);
+    Eigen::VectorXd tA(na);
+    for (Eigen::Index k = 0; k < na; ++k) {
+      CA.row(k) = C.row(active[static_cast<std::size_t>(k)]);
+      tA[k] = target[static_cast<std::size_t>(k)];
+    }
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(CA);
+    polished = z0 + cod.solve(tA - CA * z0);  // projection of z0 onto the active faces
+    const Eigen::VectorXd lambda = CA.transpose().completeOrthogonalDecomposition().solve(polished - z0);
+    for (Eigen::Index k = 0; k < na; ++k)
+      if (side[static_cast<std::size_t>(k)] * lambda[k] < -1e-9 * lambda.norm()) ok = false;
+  }
+  if (ok && feasible(polished, -1e-9)) {
+    z = polished;
+    out.polished = true;
+  }
+  out.theta = theta_of_z * z;
   for (int i = 0; i < kEfParameterCount; ++i) {
-    const double width = bounds.hi[i] - bounds.lo[i];
-    if (out.theta[i] - bounds.lo[i] <= 1e-6 * width || bounds.hi[i] - out.theta[i] <= 1e-6 * width)
-      ++out.active_bounds;
+    const double w = bounds.hi[i] - bounds.lo[i];
+    if (out.theta[i] - bounds.lo[i] <= 1e-7 * w || bounds.hi[i] - out.theta[i] <= 1e-7 * w) ++out.active_bounds;
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "magtensor/identification/identify.hpp"
+#include "magtensor/identification/bounded_least_squares.hpp"
 #include "magtensor/identification/linear_problem.hpp"
 
 namespace magtensor::detail {
@@ -27,6 +28,9 @@ void requireSamples(const std::vector<SensorVectors>& samples, std::size_t minim
 void requireAttitudeVariation(const std::vector<SensorVectors>& manoeuvre, const std::string& method);
 // Attitudes, if given, must match the manoeuvre in number and be finite unit quaternions.
 void checkAttitudes(const IdentificationInput& input, const std::string& method);
+
+// "Ipopt Solve_Succeeded, 12 iterations, 0 bounds active, ..." for Calibration::solver_status.
+std::string describe(const BoundedSolution& solution);
 
 // Fills the rank fields of a Linearised calibration from an analysis.
 void fillRank(Calibration& cal, const RankAnalysis& analysis);

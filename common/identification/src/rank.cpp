@@ -61,7 +61,8 @@ RankAnalysis analyseRank(const LinearProblem& p, double tol) {
   a.determined = a.column_scale.asDiagonal() * a.v_determined *
                  a.singular_values.head(rank).cwiseInverse().asDiagonal();
   a.b = svd.matrixU().leftCols(rank).transpose() * a.q_factor;
-  a.undetermined = a.column_scale.asDiagonal() * V.rightCols(n - rank);
+  a.null_space = a.column_scale.asDiagonal() * V.rightCols(n - rank);
+  a.undetermined = a.null_space;
   for (Eigen::Index c = 0; c < a.undetermined.cols(); ++c) a.undetermined.col(c).normalize();
   return a;
 }

@@ -52,8 +52,7 @@ Calibration joint(const IdentificationInput& in) {
   std::snprintf(weights, sizeof weights,
                 "; block sigmas manoeuvre %.3g, window %.3g nT/m, window rows weighted %.3g",
                 sigma_m, sigma_w, window_weight);
-  cal.solver_status = "Ipopt " + sol.status + " (" + std::to_string(sol.active_bounds) +
-                      " bounds active)" + weights;
+  cal.solver_status = describe(sol) + weights;
   cal.iterations = sol.iterations;
   return cal;
 }

@@ -41,7 +41,7 @@ Calibration uniformField(const IdentificationInput& in) {
   fillRank(cal, analysis);
   cal.residual_rms = problem.residualRms(sol.theta);
   cal.samples_used = in.manoeuvre.size();
-  cal.solver_status = "Ipopt " + sol.status + " (" + std::to_string(sol.active_bounds) + " bounds active)";
+  cal.solver_status = describe(sol);
   cal.iterations = sol.iterations;
   return cal;
 }

@@ -1,8 +1,16 @@
 #pragma once
 // The Ipopt call for every E/F method: min ‖J θ − y‖² subject to lo ≤ θ ≤ hi, solved in the
-// reduced coordinates of a RankAnalysis (θ = T w, T = determined), so that undetermined
-// combinations stay exactly at zero (minimum norm) and the box becomes 36 linear constraints
-// lo ≤ T w ≤ hi. Objective, gradient and Hessian are exact (the problem is quadratic).
+// reduced coordinates of a RankAnalysis (θ = T w, T = determined, ‖J θ − y‖² = ‖w − b‖² + c),
+// so the undetermined combinations are exactly zero in the column-scaled parameters (minimum
+// norm) and the box becomes 36 linear constraints lo ≤ T w ≤ hi. Pinning them at zero, rather
+// than letting a bound move them, keeps what the data cannot see out of the correction: for
+// seed-constraints the correction then has no symmetric-traceless part at all (§5). The price:
+// if the minimum-norm completion of the determined combinations leaves the box, the bound
+// binds on the determined combinations (reported as active bounds).
+// Objective, gradient and Hessian are exact (the problem is quadratic).
+// The interior-point result is then polished on its active set (exact solve of the equality-
+// constrained QP, kept only if it is feasible and its multipliers have the right signs), which
+// removes the O(μ) barrier bias.
 #include <string>
 
 #include "magtensor/core/ef_model.hpp"
@@ -15,7 +23,8 @@ struct BoundedSolution {
   EfVector theta = EfVector::Zero();
   std::string status;  // Ipopt's return status
   int iterations = 0;
-  int active_bounds = 0;  // parameters at a bound (within 1e-6 of the interval width)
+  int active_bounds = 0;  // parameters at a bound (within 1e-7 of the interval width)
+  bool polished = false;  // the active-set polish was accepted
 };
 
 // Throws IdentificationError if Ipopt does not converge (the status is in the message).

@@ -20,8 +20,10 @@ struct GeneticOptions {
   double reproduction = 0.9;
   double crossover = 0.8;
   double mutation = 0.8;
-  // Not in the paper. Chosen so the best Ψ has stopped improving on the reference pass
-  // (it changes by < 1 % over the last quarter of the run there); about 1.5e5 evaluations.
+  // Not in the paper. Chosen on the reference pass (paper.xml, seeds 1 and 2): from 3000 to
+  // 12000 generations the compensation result moves by < 1.1 percentage points (residual
+  // 82.5-83.6 % of the uncompensated error) while Ψ still creeps down on the 10-bit grid;
+  // 3000 generations are 1.35e5 evaluations, ~0.13 s on this machine.
   int generations = 3000;
   std::uint64_t seed = 1;
 };

@@ -44,7 +44,7 @@ constexpr double kRankRelativeTolerance = 1e-4;
 // vectors. Reduced coordinates w: θ = determined · w with determined = S V_r Σ_r⁻¹, in which
 //   ‖J θ − y‖² = ‖w − b‖² + ‖y‖² − ‖b‖²,  b = U_rᵀ y,
 // so θ = determined · b is the minimum-norm (in x = S⁻¹θ) unbounded least-squares solution,
-// and every θ in the reduced coordinates has exactly zero undetermined components.
+// with exactly zero undetermined components.
 struct RankAnalysis {
   int rank = 0;
   int parameter_count = 0;
@@ -54,6 +54,7 @@ struct RankAnalysis {
   Eigen::MatrixXd v_determined;     // V_r (36 × rank), orthonormal in the scaled coordinates x
   Eigen::VectorXd b;                // rank
   Eigen::MatrixXd undetermined;     // 36 × (36 − rank): null-space basis S V_null, unit columns
+  Eigen::MatrixXd null_space;       // S V_null unnormalised: θ = null_space·ν has ‖x‖ = ‖ν‖
   Eigen::MatrixXd r_factor;         // min(rows,36) × 36 and q: ‖J S x − y‖² = ‖R x − q‖² + const
   Eigen::VectorXd q_factor;
 
