@@ -9,6 +9,7 @@ add_library(magtensor_dds
   src/config.cpp
   src/status.cpp
   src/convert.cpp
+  src/process.cpp
 )
 target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_scenario magtensor_core

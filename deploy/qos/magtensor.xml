@@ -36,6 +36,14 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
+           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Gradient tensors at the 10 Hz sample rate. Same reasoning as sensor_10hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 100 (10 s), deadline 0.25 s = 2.5 sample periods. -->
@@ -57,6 +65,14 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
+           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Raw array samples, navigation and truth at 100 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 1000: 10 s of samples at 100 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.025 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
@@ -78,6 +94,14 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
+           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Gradient tensors at the 100 Hz sample rate. Same reasoning as sensor_100hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 1000 (10 s), deadline 0.025 s = 2.5 sample periods. -->
@@ -99,6 +123,14 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
+           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Calibration (identification output). RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1: the

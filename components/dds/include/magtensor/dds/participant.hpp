@@ -87,7 +87,7 @@ class Publisher {
   Publisher& operator=(const Publisher&) = delete;
 
   bool write(const T& sample) {
-    return writer_->write(const_cast<T*>(&sample)) == ReturnCodeOk();
+    return writer_->write(const_cast<T*>(&sample));  // the bool overload
   }
   int matched() const { return listener_.matched.load(); }
   std::uint64_t deadlinesMissed() const { return listener_.deadline_missed.load(); }

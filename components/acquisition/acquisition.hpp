@@ -1,0 +1,118 @@
+#pragma once
+// Acquisition logic, DDS-free: sample sources (scenario simulator, CSV replay, line-oriented
+// text stream) and the text format they share (FORMAT.md in this folder).
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "magtensor/scenario/simulator.hpp"
+
+namespace magtensor {
+
+struct AcquiredSample {
+  RawSample sample;                  // raw readings + navigation pose
+  std::optional<SampleTruth> truth;  // only when simulating
+};
+
+// A line that could not be used: `reason` is a short code for the status counters,
+// `message` names the source, line, column and problem.
+struct SampleRejection {
+  std::string reason;
+  std::string message;
+};
+
+// ---- Text format (FORMAT.md) ----------------------------------------------------------
+// 23 comma-separated fields: array_id,sequence,timestamp_ns,phase, b1_x..b4_z (12, nT),
+// pos_x,pos_y,pos_z (m, NED), q_w,q_x,q_y,q_z (body->world).
+std::string sampleCsvHeader();
+std::string formatSampleLine(const RawSample& s);
+// nullopt for a line to skip silently (blank, '#' comment, the header).
+using ParsedLine = std::variant<RawSample, SampleRejection>;
+std::optional<ParsedLine> parseSampleLine(const std::string& line, const std::string& where);
+Phase parsePhase(const std::string& text);  // throws std::invalid_argument naming the text
+
+// ---- Sources ---------------------------------------------------------------------------
+class SampleSource {
+ public:
+  enum class Status { Sample, Pending, End };
+  struct Result {
+    Status status = Status::End;
+    AcquiredSample sample;
+  };
+  virtual ~SampleSource() = default;
+  // Next sample; waits at most `timeout` for a stream source (Pending when nothing came).
+  virtual Result next(std::chrono::milliseconds timeout) = 0;
+  virtual std::string describe() const = 0;
+  // Rejected lines since the last call (stream sources).
+  std::vector<SampleRejection> takeRejections();
+
+ protected:
+  std::vector<SampleRejection> rejections_;
+};
+
+struct ScenarioSourceOptions {
+  // Tag samples from the scenario's evaluation plan: the manoeuvre segment as
+  // calibration_manoeuvre and the target window as target_window (otherwise the segment phase).
+  bool tag_from_evaluation_plan = true;
+  std::int64_t start_timestamp_ns = 0;  // timestamp of the first sample; then +1/rate each
+  std::uint64_t first_sequence = 0;
+};
+
+// The scenario simulator of the core: every sample with its truth.
+class ScenarioSource : public SampleSource {
+ public:
+  ScenarioSource(const Scenario& scenario, const ScenarioSourceOptions& options = {});
+  Result next(std::chrono::milliseconds timeout) override;
+  std::string describe() const override;
+  std::size_t size() const { return samples_.size(); }
+
+ private:
+  std::string name_;
+  std::vector<AcquiredSample> samples_;
+  std::size_t next_ = 0;
+};
+
+// Lines from a file descriptor (file, pipe, stdin, serial device, TCP socket), in the text
+// format. Bad lines are rejected (counted, reported) and the good lines around them kept.
+class LineSource : public SampleSource {
+ public:
+  // Takes ownership of fd (closes it) unless it is 0 (stdin).
+  LineSource(int fd, std::string name);
+  ~LineSource() override;
+  Result next(std::chrono::milliseconds timeout) override;
+  std::string describe() const override { return name_; }
+
+  static std::unique_ptr<LineSource> openFile(const std::string& path);       // CSV replay, device, FIFO
+  static std::unique_ptr<LineSource> openStdin();
+  static std::unique_ptr<LineSource> connectTcp(const std::string& host, int port);
+
+ private:
+  bool readMore(std::chrono::milliseconds timeout);  // false on EOF
+  int fd_;
+  std::string name_;
+  std::string buffer_;
+  std::size_t line_no_ = 0;
+  bool eof_ = false;
+};
+
+// Real-time pacing by sample timestamps: sample i is released at t0 + (ts_i − ts_0).
+class Pacer {
+ public:
+  explicit Pacer(bool real_time) : real_time_(real_time) {}
+  // How long to wait before releasing a sample with this timestamp.
+  std::chrono::nanoseconds delayFor(std::int64_t timestamp_ns,
+                                    std::chrono::steady_clock::time_point now);
+
+ private:
+  bool real_time_;
+  bool started_ = false;
+  std::int64_t ts0_ = 0;
+  std::chrono::steady_clock::time_point t0_{};
+};
+
+}  // namespace magtensor

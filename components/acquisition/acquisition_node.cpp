@@ -1,0 +1,193 @@
+#include "acquisition_node.hpp"
+
+#include "magtensor/dds/convert.hpp"
+#include "magtensor/dds/log.hpp"
+#include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/shutdown.hpp"
+#include "magtensor/dds/status.hpp"
+#include "magtensor/scenario/scenario_xml.hpp"
+#include "sensorPubSubTypes.h"
+
+namespace magtensor {
+
+using namespace std::chrono_literals;
+namespace m = magtensor::msg;
+
+std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char** argv) {
+  dds::CommandLine cli("magtensor-acquisition",
+                       "Publishes raw array samples, navigation and truth from a scenario simulation,\n"
+                       "a CSV replay or a line-oriented text stream (components/acquisition/FORMAT.md).");
+  std::optional<std::string> source, scenario, csv, stream, pace, wait_readers, exit_at_end, truth;
+  cli.add("--source", "KIND", "scenario, csv or stream", [&](const std::string& v) { source = v; });
+  cli.add("--scenario", "FILE", "scenario XML (source=scenario)", [&](const std::string& v) { scenario = v; });
+  cli.add("--csv", "FILE", "recorded CSV to replay (source=csv)", [&](const std::string& v) { csv = v; });
+  cli.add("--stream", "SPEC", "stdin, tcp://HOST:PORT or a device/FIFO path (source=stream)",
+          [&](const std::string& v) { stream = v; });
+  cli.add("--pace", "MODE", "real-time (by sample timestamps) or fast", [&](const std::string& v) { pace = v; });
+  cli.add("--wait-readers", "N", "raw-sample readers to wait for before publishing",
+          [&](const std::string& v) { wait_readers = v; });
+  cli.add("--exit-at-end", "BOOL", "exit when the source is exhausted (true/false)",
+          [&](const std::string& v) { exit_at_end = v; });
+  cli.add("--truth", "BOOL", "publish the truth topic when simulating (true/false)",
+          [&](const std::string& v) { truth = v; });
+  if (!cli.parse(argc, argv)) return std::nullopt;
+
+  dds::XmlConfig xml(cli.config_file, "acquisition");
+  AcquisitionConfig c;
+  c.common = xml.common();
+  cli.applyCommon(c.common);
+  const auto* a = xml.child(xml.root(), "acquisition", true);
+  const auto* s = xml.child(a, "source", true);
+  c.source = xml.requireAttr(s, "kind");
+  if (auto v = xml.attr(s, "scenario")) c.scenario_file = c.common.resolvePath(*v);
+  if (auto v = xml.attr(s, "file")) c.csv_file = c.common.resolvePath(*v);
+  if (auto v = xml.attr(s, "stream")) c.stream = *v;
+  const std::string pace_text = xml.attr(s, "pace").value_or("real-time");
+  c.tag_from_evaluation_plan = xml.boolean(s, "tag_from_evaluation_plan", true);
+  if (const auto* p = xml.child(a, "publish", false)) {
+    c.publish_truth = xml.boolean(p, "truth", true);
+    c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0));
+    c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000));
+    c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
+  }
+  if (const auto* e = xml.child(a, "at_end", false)) {
+    c.exit_at_end = xml.boolean(e, "exit", true);
+    c.drain_ms = static_cast<int>(xml.integer(e, "drain_ms", 5000));
+  }
+  auto boolArg = [](const std::string& flag, const std::string& v) {
+    if (v == "true" || v == "1") return true;
+    if (v == "false" || v == "0") return false;
+    throw dds::ConfigError(flag + " must be true or false, not '" + v + "'");
+  };
+  if (source) c.source = *source;
+  if (scenario) c.scenario_file = *scenario;
+  if (csv) c.csv_file = *csv;
+  if (stream) c.stream = *stream;
+  const std::string pm = pace.value_or(pace_text);
+  if (pm == "real-time") c.real_time = true;
+  else if (pm == "fast") c.real_time = false;
+  else throw dds::ConfigError("pace must be real-time or fast, not '" + pm + "'");
+  if (wait_readers) c.wait_for_readers = static_cast<int>(dds::parseNumber(*wait_readers, "--wait-readers"));
+  if (exit_at_end) c.exit_at_end = boolArg("--exit-at-end", *exit_at_end);
+  if (truth) c.publish_truth = boolArg("--truth", *truth);
+  if (c.source != "scenario" && c.source != "csv" && c.source != "stream")
+    throw dds::ConfigError("source kind must be scenario, csv or stream, not '" + c.source + "'");
+  if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
+  if (c.source == "csv" && c.csv_file.empty()) throw dds::ConfigError("source=csv needs a file");
+  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  return c;
+}
+
+namespace {
+std::unique_ptr<SampleSource> openSource(const AcquisitionConfig& c) {
+  if (c.source == "scenario") {
+    ScenarioSourceOptions o;
+    o.tag_from_evaluation_plan = c.tag_from_evaluation_plan;
+    return std::make_unique<ScenarioSource>(loadScenarioFile(c.scenario_file), o);
+  }
+  if (c.source == "csv") return LineSource::openFile(c.csv_file);
+  if (c.stream == "stdin" || c.stream == "-") return LineSource::openStdin();
+  if (c.stream.rfind("tcp://", 0) == 0) {
+    const std::string hp = c.stream.substr(6);
+    const auto colon = hp.rfind(':');
+    if (colon == std::string::npos) throw dds::ConfigError("stream '" + c.stream + "' needs tcp://HOST:PORT");
+    return LineSource::connectTcp(hp.substr(0, colon),
+                                  static_cast<int>(dds::parseNumber(hp.substr(colon + 1), "stream port")));
+  }
+  return LineSource::openFile(c.stream);
+}
+}  // namespace
+
+struct AcquisitionNode::Impl {
+  explicit Impl(AcquisitionConfig c)
+      : config(std::move(c)),
+        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
+                    config.common.participant_profile, config.common.name),
+        raw(participant, config.common.topic("raw_sample").name, config.common.topic("raw_sample").profile),
+        nav(participant, config.common.topic("navigation").name, config.common.topic("navigation").profile),
+        status(participant, config.common, counters) {
+    if (config.publish_truth && config.source == "scenario")
+      truth = std::make_unique<dds::Publisher<m::SampleTruth, m::SampleTruthPubSubType>>(
+          participant, config.common.topic("truth").name, config.common.topic("truth").profile);
+  }
+  AcquisitionConfig config;
+  dds::Participant participant;
+  dds::Publisher<m::RawArraySample, m::RawArraySamplePubSubType> raw;
+  dds::Publisher<m::NavigationState, m::NavigationStatePubSubType> nav;
+  std::unique_ptr<dds::Publisher<m::SampleTruth, m::SampleTruthPubSubType>> truth;
+  dds::Counters counters;
+  dds::StatusReporter status;
+
+  void waitAcks(std::chrono::milliseconds t) {
+    raw.waitForAcknowledgments(t);
+    nav.waitForAcknowledgments(t);
+    if (truth) truth->waitForAcknowledgments(t);
+  }
+};
+
+AcquisitionNode::AcquisitionNode(AcquisitionConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+AcquisitionNode::~AcquisitionNode() {
+  if (impl_) impl_->status.setState(dds::ComponentState::Stopping, "shutting down");
+}
+
+int AcquisitionNode::run() {
+  auto& I = *impl_;
+  const auto& c = I.config;
+  std::unique_ptr<SampleSource> source = openSource(c);
+  dds::infoLog("source_opened").kv("source", source->describe()).kv("pace", c.real_time ? "real-time" : "fast");
+
+  if (c.wait_for_readers > 0) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(c.reader_wait_ms);
+    while (I.raw.matched() < c.wait_for_readers && std::chrono::steady_clock::now() < until)
+      if (dds::Shutdown::waitFor(20ms)) return 0;
+    if (I.raw.matched() < c.wait_for_readers)
+      dds::warnLog("readers_missing").kv("wanted", c.wait_for_readers).kv("matched", I.raw.matched());
+    else
+      dds::infoLog("readers_matched").kv("matched", I.raw.matched());
+  }
+  I.status.setState(dds::ComponentState::Running, source->describe());
+
+  Pacer pacer(c.real_time);
+  std::uint64_t published = 0;
+  bool ended = false;
+  while (!dds::Shutdown::requested()) {
+    auto r = source->next(100ms);
+    for (const auto& rej : source->takeRejections()) {
+      I.counters.rejected(rej.reason);
+      dds::warnLog("sample_rejected").kv("reason", rej.reason).kv("detail", rej.message);
+    }
+    I.status.tick();
+    if (r.status == SampleSource::Status::Pending) continue;
+    if (r.status == SampleSource::Status::End) {
+      ended = true;
+      break;
+    }
+    I.counters.received();
+    const auto delay = pacer.delayFor(r.sample.sample.timestamp_ns, std::chrono::steady_clock::now());
+    if (delay.count() > 0 && dds::Shutdown::waitFor(std::chrono::duration_cast<std::chrono::milliseconds>(delay)))
+      break;
+    const RawSample& s = r.sample.sample;
+    bool ok = I.raw.write(dds::toRawMsg(s));
+    ok = I.nav.write(dds::toNavigationMsg(s)) && ok;
+    if (I.truth && r.sample.truth) ok = I.truth->write(dds::toTruthMsg(s, *r.sample.truth)) && ok;
+    if (!ok) {
+      I.counters.rejected("write_failed");
+      dds::warnLog("write_failed").kv("sequence", s.sequence);
+      continue;
+    }
+    I.counters.published();
+    // Flow control when running fast: never overwrite samples a reliable reader has not
+    // acknowledged (KEEP_LAST history).
+    if (++published % static_cast<std::uint64_t>(c.flow_window) == 0) I.waitAcks(5000ms);
+  }
+  I.waitAcks(std::chrono::milliseconds(c.drain_ms));
+  const auto snap = I.counters.snapshot();
+  dds::infoLog(ended ? "source_exhausted" : "source_stopped")
+      .kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());
+  I.status.setState(dds::ComponentState::Idle, ended ? "source exhausted" : "stopped");
+  if (ended && c.exit_at_end) return 0;
+  while (!dds::Shutdown::waitFor(200ms)) I.status.tick();
+  return 0;
+}
+
+}  // namespace magtensor

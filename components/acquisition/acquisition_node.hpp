@@ -1,0 +1,43 @@
+#pragma once
+// magtensor-acquisition: reads samples from the configured source and publishes raw array
+// samples, navigation and (when simulating) truth.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "acquisition.hpp"
+#include "magtensor/dds/config.hpp"
+
+namespace magtensor {
+
+struct AcquisitionConfig {
+  dds::ComponentConfig common;
+  std::string source = "scenario";   // scenario | csv | stream
+  std::string scenario_file;         // source=scenario
+  std::string csv_file;              // source=csv
+  std::string stream = "stdin";      // source=stream: "stdin", "tcp://HOST:PORT" or a device/FIFO path
+  bool real_time = true;             // pace by sample timestamps; false = as fast as possible
+  bool tag_from_evaluation_plan = true;
+  bool publish_truth = true;
+  int wait_for_readers = 0;          // raw-sample readers to wait for before the first sample
+  int reader_wait_ms = 10000;
+  int flow_window = 50;              // samples between waits for reader acknowledgments
+  bool exit_at_end = true;
+  int drain_ms = 5000;               // at the end, wait this long for acknowledgments
+};
+
+// Reads --config and the overrides; nullopt when --help was printed.
+std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char** argv);
+
+class AcquisitionNode {
+ public:
+  explicit AcquisitionNode(AcquisitionConfig config);
+  ~AcquisitionNode();
+  int run();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace magtensor

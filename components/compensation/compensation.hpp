@@ -1,0 +1,58 @@
+#pragma once
+// Compensation logic, DDS-free: raw sample + newest calibration -> tensor (METHOD §2, §4, §6).
+// The compensation itself is the core's compensatedTensor(); nothing is reimplemented here.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include "magtensor/core/calibration.hpp"
+#include "magtensor/scenario/simulator.hpp"
+
+namespace magtensor {
+
+// Rotation invariants of a 3×3 tensor (idl/tensor.idl): trace, ‖(G−Gᵀ)/2‖_F, ‖G‖_F.
+struct TensorInvariants {
+  double trace = 0.0;
+  double asymmetry_norm = 0.0;
+  double contraction = 0.0;
+};
+TensorInvariants tensorInvariants(const Mat3& g);
+
+struct TensorResult {
+  std::uint32_t array_id = 0;
+  std::uint64_t sequence = 0;
+  std::int64_t source_timestamp_ns = 0;
+  Mat3 raw_gradient = Mat3::Zero();  // G'
+  TensorInvariants raw_invariants;
+  bool compensated_valid = false;          // false until a calibration is in use
+  Mat3 compensated = Mat3::Zero();         // Ĝ, zero when not valid
+  TensorInvariants compensated_invariants;
+  Vec3 calibrated_field = Vec3::Zero();    // sensor 1, body frame
+  std::uint64_t calibration_version = 0;
+  std::string calibration_method;
+};
+
+struct Rejection {
+  std::string reason;   // short code for the status counters
+  std::string message;  // names the sample / calibration and the problem
+};
+
+class Compensator {
+ public:
+  Compensator(std::uint32_t array_id, const Tetrahedron& geometry);
+
+  // A calibration for `array_id`: used when it is for our array, finite, and its version is
+  // above the one in use. Otherwise the rejection says why.
+  std::optional<Rejection> offer(const Calibration& c, std::uint32_t array_id);
+  const std::optional<Calibration>& current() const { return current_; }
+
+  std::variant<TensorResult, Rejection> process(const RawSample& s) const;
+
+ private:
+  std::uint32_t array_id_;
+  Tetrahedron geometry_;
+  std::optional<Calibration> current_;
+};
+
+}  // namespace magtensor

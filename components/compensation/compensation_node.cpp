@@ -1,0 +1,146 @@
+#include "compensation_node.hpp"
+
+#include <variant>
+
+#include "calibrationPubSubTypes.h"
+#include "magtensor/dds/convert.hpp"
+#include "magtensor/dds/log.hpp"
+#include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/queue.hpp"
+#include "magtensor/dds/shutdown.hpp"
+#include "magtensor/dds/status.hpp"
+#include "sensorPubSubTypes.h"
+#include "tensorPubSubTypes.h"
+
+namespace magtensor {
+
+using namespace std::chrono_literals;
+namespace m = magtensor::msg;
+
+std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv) {
+  dds::CommandLine cli("magtensor-compensation",
+                       "Computes G' (METHOD §2) and the compensated tensor (§4 or sensor-level, §6) of\n"
+                       "every raw sample with the newest calibration; publishes tensors.");
+  std::optional<std::string> array_id;
+  cli.add("--array-id", "N", "array served (overrides <array id>)", [&](const std::string& v) { array_id = v; });
+  if (!cli.parse(argc, argv)) return std::nullopt;
+  dds::XmlConfig xml(cli.config_file, "compensation");
+  CompensationConfig c;
+  c.common = xml.common();
+  cli.applyCommon(c.common);
+  const auto* e = xml.child(xml.root(), "compensation", true);
+  c.array = dds::readArray(xml, xml.child(e, "array", true), c.common);
+  if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
+  if (array_id) c.array.id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
+  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  return c;
+}
+
+namespace {
+m::TensorInvariants toMsg(const TensorInvariants& t) {
+  m::TensorInvariants r;
+  r.trace(t.trace);
+  r.asymmetry_norm(t.asymmetry_norm);
+  r.contraction(t.contraction);
+  return r;
+}
+m::TensorSample toMsg(const TensorResult& r) {
+  m::TensorSample t;
+  t.array_id(r.array_id);
+  t.sequence_number(r.sequence);
+  t.source_timestamp_ns(r.source_timestamp_ns);
+  t.compensation_timestamp_ns(dds::wallClockNs());
+  t.raw_gradient(dds::toMsg(r.raw_gradient));
+  t.raw_invariants(toMsg(r.raw_invariants));
+  t.compensated_valid(r.compensated_valid);
+  t.compensated_gradient(dds::toMsg(r.compensated));
+  t.compensated_invariants(toMsg(r.compensated_invariants));
+  t.calibrated_field(dds::toMsg(r.calibrated_field));
+  t.calibration_version(r.calibration_version);
+  t.calibration_method(r.calibration_method.substr(0, 63));
+  return t;
+}
+}  // namespace
+
+struct CompensationNode::Impl {
+  using Item = std::variant<m::RawArraySample, m::Calibration>;
+  explicit Impl(CompensationConfig c)
+      : config(std::move(c)),
+        logic(config.array.id, Tetrahedron(config.array.positions)),
+        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
+                    config.common.participant_profile, config.common.name),
+        tensors(participant, config.common.topic("tensor").name, config.common.topic("tensor").profile),
+        status(participant, config.common, counters),
+        calibration_reader(participant, config.common.topic("calibration").name,
+                           config.common.topic("calibration").profile,
+                           [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
+        raw_reader(participant, config.common.topic("raw_sample").name, config.common.topic("raw_sample").profile,
+                   [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {}
+  CompensationConfig config;
+  Compensator logic;
+  dds::BlockingQueue<Item> queue;
+  dds::Counters counters;
+  dds::Participant participant;
+  dds::Publisher<m::TensorSample, m::TensorSamplePubSubType> tensors;
+  dds::StatusReporter status;
+  dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
+  dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType> raw_reader;
+};
+
+CompensationNode::CompensationNode(CompensationConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+CompensationNode::~CompensationNode() {
+  if (impl_) impl_->status.setState(dds::ComponentState::Stopping, "shutting down");
+}
+
+int CompensationNode::run() {
+  auto& I = *impl_;
+  I.status.setState(dds::ComponentState::Running, "waiting for calibration");
+  std::uint64_t published = 0;
+  while (!dds::Shutdown::requested()) {
+    I.status.tick();
+    auto item = I.queue.popFor(100ms);
+    if (!item) continue;
+    if (auto* cal = std::get_if<m::Calibration>(&*item)) {
+      Calibration c;
+      try {
+        c = dds::fromMsg(*cal);
+      } catch (const std::exception& e) {
+        I.counters.rejected("calibration_invalid");
+        dds::warnLog("calibration_rejected").kv("reason", "calibration_invalid").kv("detail", e.what());
+        continue;
+      }
+      if (auto rej = I.logic.offer(c, cal->array_id())) {
+        I.counters.rejected(rej->reason);
+        dds::warnLog("calibration_rejected").kv("reason", rej->reason).kv("detail", rej->message);
+      } else {
+        dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
+            .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank);
+        I.status.setState(dds::ComponentState::Running,
+                          "calibration " + std::to_string(c.version) + " (" + c.method + ")");
+      }
+      continue;
+    }
+    const auto& raw = std::get<m::RawArraySample>(*item);
+    I.counters.received();
+    auto out = I.logic.process(dds::fromMsg(raw));
+    if (auto* rej = std::get_if<Rejection>(&out)) {
+      I.counters.rejected(rej->reason);
+      dds::warnLog("sample_rejected").kv("reason", rej->reason).kv("detail", rej->message);
+      continue;
+    }
+    if (!I.tensors.write(toMsg(std::get<TensorResult>(out)))) {
+      I.counters.rejected("write_failed");
+      dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
+      continue;
+    }
+    I.counters.published();
+    if (++published % static_cast<std::uint64_t>(I.config.flow_window) == 0) I.tensors.waitForAcknowledgments(5000ms);
+  }
+  I.tensors.waitForAcknowledgments(2000ms);
+  const auto snap = I.counters.snapshot();
+  dds::infoLog("compensation_stopped").kv("received", snap.received).kv("published", snap.published)
+      .kv("rejected", snap.rejected);
+  return 0;
+}
+
+}  // namespace magtensor

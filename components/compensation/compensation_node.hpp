@@ -1,0 +1,30 @@
+#pragma once
+// magtensor-compensation: raw samples + calibration -> tensors.
+#include <memory>
+#include <optional>
+
+#include "compensation.hpp"
+#include "magtensor/dds/config.hpp"
+
+namespace magtensor {
+
+struct CompensationConfig {
+  dds::ComponentConfig common;
+  dds::ArraySettings array;
+  int flow_window = 50;  // tensors between waits for reader acknowledgments
+};
+
+std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv);
+
+class CompensationNode {
+ public:
+  explicit CompensationNode(CompensationConfig config);
+  ~CompensationNode();
+  int run();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace magtensor

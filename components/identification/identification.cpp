@@ -1,0 +1,117 @@
+#include "identification.hpp"
+
+namespace magtensor {
+
+Identifier::Identifier(IdentifierSettings settings)
+    : settings_(std::move(settings)), geometry_(settings_.positions) {
+  const auto known = identificationMethods();
+  if (std::find(known.begin(), known.end(), settings_.method) == known.end()) {
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw std::invalid_argument("identification method '" + settings_.method + "' unknown; known: " + list);
+  }
+  if (!settings_.use_manoeuvre && !settings_.use_target_window)
+    throw std::invalid_argument("identifier uses neither the manoeuvre nor the target window");
+}
+
+SegmentKind Identifier::kindOf(const RawSample& s) const {
+  if (forced_manoeuvre_) return settings_.use_manoeuvre ? SegmentKind::Manoeuvre : SegmentKind::None;
+  if (forced_window_) return settings_.use_target_window ? SegmentKind::TargetWindow : SegmentKind::None;
+  if (s.phase == Phase::CalibrationManoeuvre && settings_.use_manoeuvre) return SegmentKind::Manoeuvre;
+  if (s.phase == Phase::TargetWindow && settings_.use_target_window) return SegmentKind::TargetWindow;
+  return SegmentKind::None;
+}
+
+void Identifier::endSegment() {
+  if (open_ != SegmentKind::None) segment_ended_ = true;
+  open_ = SegmentKind::None;
+}
+
+bool Identifier::onSample(const RawSample& s) {
+  if (s.array_id != settings_.array_id) return false;
+  const SegmentKind k = kindOf(s);
+  if (k != open_) {
+    endSegment();
+    if (k == SegmentKind::Manoeuvre) manoeuvre_.clear();  // a new segment replaces the old one
+    if (k == SegmentKind::TargetWindow) window_.clear();
+    open_ = k;
+  }
+  if (k == SegmentKind::Manoeuvre) manoeuvre_.push_back(s);
+  if (k == SegmentKind::TargetWindow) window_.push_back(s);
+  return true;
+}
+
+void Identifier::onNavigation(std::uint64_t sequence, const Quat& attitude) {
+  attitude_[sequence] = attitude;
+  // Keep memory bounded: attitudes are only needed for samples still collected.
+  while (attitude_.size() > 100000) attitude_.erase(attitude_.begin());
+}
+
+void Identifier::onRequest(Request r) {
+  switch (r) {
+    case Request::StartManoeuvre:
+      endSegment();
+      forced_manoeuvre_ = true;
+      forced_window_ = false;
+      break;
+    case Request::StopManoeuvre:
+      if (forced_manoeuvre_) endSegment();
+      forced_manoeuvre_ = false;
+      break;
+    case Request::StartTargetWindow:
+      endSegment();
+      forced_window_ = true;
+      forced_manoeuvre_ = false;
+      break;
+    case Request::StopTargetWindow:
+      if (forced_window_) endSegment();
+      forced_window_ = false;
+      break;
+    case Request::IdentifyNow:
+      endSegment();
+      identify_requested_ = true;
+      break;
+    case Request::Reset:
+      manoeuvre_.clear();
+      window_.clear();
+      open_ = SegmentKind::None;
+      segment_ended_ = identify_requested_ = false;
+      break;
+  }
+}
+
+void Identifier::onIdle() { endSegment(); }
+
+void Identifier::observeVersion(std::uint64_t v) { version_ = std::max(version_, v); }
+
+bool Identifier::shouldIdentify() const {
+  if (identify_requested_) return true;
+  if (!segment_ended_ || open_ != SegmentKind::None) return false;
+  if (settings_.use_manoeuvre && manoeuvre_.size() < settings_.min_manoeuvre_samples) return false;
+  if (settings_.use_target_window && window_.size() < settings_.min_window_samples) return false;
+  return true;
+}
+
+IdentificationInput Identifier::input() const {
+  IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges};
+  bool all_attitudes = true;
+  for (const auto& s : manoeuvre_) {
+    in.manoeuvre.push_back(s.raw);
+    auto it = attitude_.find(s.sequence);
+    if (it == attitude_.end()) all_attitudes = false;
+    else in.manoeuvre_attitude.push_back(it->second);
+  }
+  // Attitudes only when every manoeuvre sample has one (the methods take all or none).
+  if (!all_attitudes) in.manoeuvre_attitude.clear();
+  for (const auto& s : window_) in.target_window.push_back(s.raw);
+  return in;
+}
+
+Calibration Identifier::identifyNow() {
+  segment_ended_ = identify_requested_ = false;
+  Calibration c = identify(settings_.method, input(), settings_.options);
+  c.version = ++version_;
+  return c;
+}
+
+}  // namespace magtensor

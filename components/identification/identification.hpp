@@ -1,0 +1,75 @@
+#pragma once
+// Identification logic, DDS-free: collects the tagged segments of the raw stream (phase tags
+// and calibration requests), decides when to identify, runs the configured method through
+// identify() of the identification library and numbers the calibrations it produces.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "magtensor/identification/identify.hpp"
+#include "magtensor/scenario/simulator.hpp"
+
+namespace magtensor {
+
+enum class SegmentKind { None, Manoeuvre, TargetWindow };
+
+enum class Request { StartManoeuvre, StopManoeuvre, StartTargetWindow, StopTargetWindow, IdentifyNow, Reset };
+
+struct IdentifierSettings {
+  std::string method;                // a name of identificationMethods()
+  std::uint32_t array_id = 1;
+  bool use_manoeuvre = true;         // which segments the method is given (and waits for)
+  bool use_target_window = false;
+  std::size_t min_manoeuvre_samples = 10;
+  std::size_t min_window_samples = 10;
+  SensorVectors positions{};        // nominal sensor positions (body frame, m)
+  ErrorRanges ranges;
+  std::optional<Vec3> earth_field_world;
+  IdentificationOptions options;
+};
+
+class Identifier {
+ public:
+  explicit Identifier(IdentifierSettings settings);
+
+  // A raw sample of our array (others are ignored: returns false). Samples of a collected
+  // segment kind are kept; a change of segment kind ends the open segment. A new segment of
+  // a kind replaces the previous one of that kind.
+  bool onSample(const RawSample& s);
+  void onNavigation(std::uint64_t sequence, const Quat& attitude);
+  void onRequest(Request r);
+  // No sample for a while: the open segment (if any) has ended.
+  void onIdle();
+  // A calibration version seen anywhere (calibration topic, tensors): ours will be above it.
+  void observeVersion(std::uint64_t version);
+
+  // True when a segment ended (or identify-now was requested) since the last attempt and the
+  // collected data satisfies the configured inputs (always true after identify-now).
+  bool shouldIdentify() const;
+  // Runs the method on what is collected. Returns the calibration with the next version,
+  // or throws IdentificationError / std::invalid_argument (the attempt is consumed either way).
+  Calibration identifyNow();
+
+  std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
+  std::size_t windowSamples() const { return window_.size(); }
+  std::uint64_t lastVersion() const { return version_; }
+  const IdentifierSettings& settings() const { return settings_; }
+  IdentificationInput input() const;  // what identifyNow() hands to identify()
+
+ private:
+  SegmentKind kindOf(const RawSample& s) const;
+  void endSegment();
+
+  IdentifierSettings settings_;
+  Tetrahedron geometry_;
+  std::vector<RawSample> manoeuvre_, window_;
+  std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
+  SegmentKind open_ = SegmentKind::None;
+  bool forced_manoeuvre_ = false, forced_window_ = false;
+  bool segment_ended_ = false, identify_requested_ = false;
+  std::uint64_t version_ = 0;
+};
+
+}  // namespace magtensor

@@ -1,0 +1,111 @@
+// Compensation logic without DDS.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "compensation.hpp"
+#include "magtensor/core/ef_model.hpp"
+
+namespace magtensor {
+namespace {
+
+SensorVectors rightAngle() { return {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)}; }
+
+RawSample sample(std::uint64_t seq, std::uint32_t array = 1) {
+  RawSample s;
+  s.array_id = array;
+  s.sequence = seq;
+  s.timestamp_ns = 77 + static_cast<std::int64_t>(seq);
+  s.raw = {Vec3(20000, 1000, 45000), Vec3(20012, 1003, 44990), Vec3(19995, 1021, 45004),
+           Vec3(20004, 996, 45030)};
+  return s;
+}
+
+Calibration linearised(std::uint64_t version) {
+  Calibration c;
+  c.method = "test";
+  c.kind = CalibrationKind::Linearised;
+  for (int i = 0; i < 27; ++i) c.ef.E(i / 9, i % 9) = 1e-4 * std::sin(1.0 + i);
+  for (int i = 0; i < 9; ++i) c.ef.F(i / 3, i % 3) = 0.3 * std::cos(2.0 + i);
+  c.version = version;
+  c.rank = 36;
+  c.parameter_count = 36;
+  return c;
+}
+
+TEST(TensorInvariantsTest, HandWorked) {
+  Mat3 g;
+  g << 1, 2, 3, 4, 5, 6, 7, 8, -6;
+  const auto inv = tensorInvariants(g);
+  EXPECT_DOUBLE_EQ(inv.trace, 0.0);
+  // (G - G^T)/2 has off-diagonal entries ±1, ±2, ±1: norm sqrt(2·(1+4+1)) = sqrt(12).
+  EXPECT_NEAR(inv.asymmetry_norm, std::sqrt(12.0), 1e-12);
+  EXPECT_NEAR(inv.contraction, std::sqrt(1 + 4 + 9 + 16 + 25 + 36 + 49 + 64 + 36.0), 1e-12);
+}
+
+TEST(CompensatorTest, BeforeAnyCalibrationCompensatedFieldsAreInvalid) {
+  const Tetrahedron geo(rightAngle());
+  Compensator c(1, geo);
+  auto out = c.process(sample(3));
+  ASSERT_TRUE(std::holds_alternative<TensorResult>(out));
+  const auto& r = std::get<TensorResult>(out);
+  EXPECT_FALSE(r.compensated_valid);
+  EXPECT_EQ(r.compensated, Mat3::Zero());
+  EXPECT_EQ(r.calibration_version, 0u);
+  EXPECT_EQ(r.raw_gradient, geo.gradient(sample(3).raw));
+  EXPECT_EQ(r.calibrated_field, sample(3).raw[0]);
+  EXPECT_EQ(r.sequence, 3u);
+  EXPECT_EQ(r.source_timestamp_ns, 80);
+}
+
+TEST(CompensatorTest, UsesTheCoreCompensationOfTheNewestCalibration) {
+  const Tetrahedron geo(rightAngle());
+  Compensator c(1, geo);
+  const Calibration cal = linearised(4);
+  EXPECT_FALSE(c.offer(cal, 1));
+  const auto r = std::get<TensorResult>(c.process(sample(5)));
+  EXPECT_TRUE(r.compensated_valid);
+  EXPECT_EQ(r.compensated, compensatedTensor(cal, geo, sample(5).raw));
+  EXPECT_EQ(r.calibrated_field, calibratedField(cal, sample(5).raw));
+  EXPECT_EQ(r.calibration_version, 4u);
+  EXPECT_EQ(r.calibration_method, "test");
+  // The linearised compensation really changes the tensor (§4).
+  EXPECT_GT((r.compensated - r.raw_gradient).norm(), 1e-3);
+  EXPECT_NEAR((r.compensated - compensateEf(r.raw_gradient, sample(5).raw[0], cal.ef)).norm(), 0.0, 1e-9);
+}
+
+TEST(CompensatorTest, RefusesStaleForeignAndNonFiniteCalibrations) {
+  Compensator c(1, Tetrahedron(rightAngle()));
+  EXPECT_FALSE(c.offer(linearised(2), 1));
+  auto stale = c.offer(linearised(2), 1);
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->reason, "calibration_stale");
+  auto foreign = c.offer(linearised(9), 3);
+  ASSERT_TRUE(foreign);
+  EXPECT_EQ(foreign->reason, "calibration_other_array");
+  Calibration bad = linearised(10);
+  bad.ef.F(1, 1) = std::nan("");
+  auto nf = c.offer(bad, 1);
+  ASSERT_TRUE(nf);
+  EXPECT_EQ(nf->reason, "calibration_not_finite");
+  EXPECT_EQ(c.current()->version, 2u);  // still the good one
+  EXPECT_FALSE(c.offer(linearised(3), 1));
+  EXPECT_EQ(c.current()->version, 3u);
+}
+
+TEST(CompensatorTest, RefusesBadSamplesNamingThem) {
+  Compensator c(1, Tetrahedron(rightAngle()));
+  RawSample s = sample(8);
+  s.raw[2].y() = std::numeric_limits<double>::infinity();
+  auto out = c.process(s);
+  ASSERT_TRUE(std::holds_alternative<Rejection>(out));
+  EXPECT_EQ(std::get<Rejection>(out).reason, "sample_not_finite");
+  EXPECT_NE(std::get<Rejection>(out).message.find("raw sample 8"), std::string::npos);
+  EXPECT_NE(std::get<Rejection>(out).message.find("sensor 3"), std::string::npos);
+  auto other = c.process(sample(9, 2));
+  ASSERT_TRUE(std::holds_alternative<Rejection>(other));
+  EXPECT_EQ(std::get<Rejection>(other).reason, "sample_other_array");
+}
+
+}  // namespace
+}  // namespace magtensor

@@ -1,0 +1,149 @@
+// Identification logic without DDS: segment collection, triggers, versions, and a real
+// identification on the reference scenario's manoeuvre.
+#include <gtest/gtest.h>
+
+#include "acquisition.hpp"
+#include "identification.hpp"
+#include "magtensor/scenario/scenario_xml.hpp"
+
+namespace magtensor {
+namespace {
+
+const std::string kPaper = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/scenarios/paper.xml";
+
+IdentifierSettings settings(bool manoeuvre, bool window, std::size_t min = 3) {
+  IdentifierSettings s;
+  s.method = "uniform-field";
+  s.array_id = 1;
+  s.use_manoeuvre = manoeuvre;
+  s.use_target_window = window;
+  s.min_manoeuvre_samples = min;
+  s.min_window_samples = min;
+  s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  return s;
+}
+
+RawSample tagged(std::uint64_t seq, Phase p, std::uint32_t array = 1) {
+  RawSample s;
+  s.array_id = array;
+  s.sequence = seq;
+  s.phase = p;
+  for (int i = 0; i < kSensorCount; ++i) s.raw[i] = Vec3(20000 + seq, 1000 + i, 45000);
+  return s;
+}
+
+void feed(Identifier& id, Phase p, int n, std::uint64_t& seq) {
+  for (int i = 0; i < n; ++i) id.onSample(tagged(seq++, p));
+}
+
+TEST(IdentifierTest, UnknownMethodIsRefusedListingTheKnownOnes) {
+  auto s = settings(true, false);
+  s.method = "magic";
+  try {
+    Identifier id(s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'magic'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("uniform-field"), std::string::npos);
+  }
+}
+
+TEST(IdentifierTest, IdentifiesWhenTheManoeuvreSegmentEnds) {
+  Identifier id(settings(true, false));
+  std::uint64_t seq = 0;
+  feed(id, Phase::Survey, 2, seq);
+  feed(id, Phase::CalibrationManoeuvre, 5, seq);
+  EXPECT_FALSE(id.shouldIdentify()) << "segment still open";
+  feed(id, Phase::Survey, 1, seq);
+  EXPECT_TRUE(id.shouldIdentify());
+  EXPECT_EQ(id.manoeuvreSamples(), 5u);
+  EXPECT_EQ(id.windowSamples(), 0u) << "target window not configured";
+}
+
+TEST(IdentifierTest, IdleEndsAnOpenSegment) {
+  Identifier id(settings(true, false));
+  std::uint64_t seq = 0;
+  feed(id, Phase::CalibrationManoeuvre, 4, seq);
+  EXPECT_FALSE(id.shouldIdentify());
+  id.onIdle();
+  EXPECT_TRUE(id.shouldIdentify());
+}
+
+TEST(IdentifierTest, WaitsForEveryConfiguredInputAndTheMinimumCounts) {
+  Identifier id(settings(true, true, 3));
+  std::uint64_t seq = 0;
+  feed(id, Phase::CalibrationManoeuvre, 5, seq);
+  feed(id, Phase::Survey, 1, seq);
+  EXPECT_FALSE(id.shouldIdentify()) << "no target window yet";
+  feed(id, Phase::TargetWindow, 2, seq);
+  feed(id, Phase::Survey, 1, seq);
+  EXPECT_FALSE(id.shouldIdentify()) << "window below the minimum";
+  feed(id, Phase::TargetWindow, 4, seq);
+  feed(id, Phase::Survey, 1, seq);
+  EXPECT_TRUE(id.shouldIdentify());
+  EXPECT_EQ(id.windowSamples(), 4u) << "a new window replaces the previous one";
+  EXPECT_EQ(id.manoeuvreSamples(), 5u);
+}
+
+TEST(IdentifierTest, RequestsOverrideTheTagsAndIgnoreOtherArrays) {
+  Identifier id(settings(true, false));
+  std::uint64_t seq = 0;
+  id.onRequest(Request::StartManoeuvre);
+  feed(id, Phase::Survey, 6, seq);
+  EXPECT_FALSE(id.onSample(tagged(seq++, Phase::CalibrationManoeuvre, 2)));
+  EXPECT_FALSE(id.shouldIdentify());
+  id.onRequest(Request::StopManoeuvre);
+  EXPECT_EQ(id.manoeuvreSamples(), 6u);
+  EXPECT_TRUE(id.shouldIdentify());
+  id.onRequest(Request::Reset);
+  EXPECT_EQ(id.manoeuvreSamples(), 0u);
+  EXPECT_FALSE(id.shouldIdentify());
+  id.onRequest(Request::IdentifyNow);
+  EXPECT_TRUE(id.shouldIdentify()) << "identify-now is attempted even without data";
+  EXPECT_THROW(id.identifyNow(), IdentificationError);
+  EXPECT_FALSE(id.shouldIdentify()) << "the attempt is consumed";
+}
+
+TEST(IdentifierTest, AttitudesAreGivenOnlyWhenEveryManoeuvreSampleHasOne) {
+  Identifier id(settings(true, false));
+  std::uint64_t seq = 0;
+  feed(id, Phase::CalibrationManoeuvre, 3, seq);
+  id.onNavigation(0, Quat::Identity());
+  id.onNavigation(1, Quat::Identity());
+  EXPECT_TRUE(id.input().manoeuvre_attitude.empty());
+  id.onNavigation(2, Quat(Eigen::AngleAxisd(0.3, Vec3::UnitZ())));
+  const auto in = id.input();
+  ASSERT_EQ(in.manoeuvre_attitude.size(), 3u);
+  EXPECT_NEAR(in.manoeuvre_attitude[2].angularDistance(Quat(Eigen::AngleAxisd(0.3, Vec3::UnitZ()))), 0.0, 1e-12);
+}
+
+TEST(IdentifierTest, IdentifiesTheReferenceManoeuvreWithVersionsAboveAnySeen) {
+  const Scenario sc = loadScenarioFile(kPaper);
+  auto s = settings(true, false, 10);
+  s.positions = sc.nominalPositions();
+  s.ranges = sc.error_ranges;
+  s.earth_field_world = sc.environment.earth_field;
+  Identifier id(s);
+  id.observeVersion(6);  // e.g. the compensator uses version 6 of a stopped identifier
+  ScenarioSource src(sc);
+  for (;;) {
+    auto r = src.next(std::chrono::milliseconds(0));
+    if (r.status == SampleSource::Status::End) break;
+    id.onSample(r.sample.sample);
+    id.onNavigation(r.sample.sample.sequence, r.sample.sample.pose.attitude);
+    if (id.shouldIdentify()) break;
+  }
+  ASSERT_TRUE(id.shouldIdentify());
+  EXPECT_EQ(id.manoeuvreSamples(), sc.segment(*sc.evaluation.manoeuvre_segment).samples);
+  const Calibration c = id.identifyNow();
+  EXPECT_EQ(c.version, 7u);
+  EXPECT_EQ(c.method, "uniform-field");
+  EXPECT_EQ(c.kind, CalibrationKind::Linearised);
+  EXPECT_EQ(c.rank, 36) << "full rank from a manoeuvre of varied attitude (METHOD §6)";
+  EXPECT_EQ(c.samples_used, id.manoeuvreSamples());
+  id.onRequest(Request::IdentifyNow);
+  EXPECT_EQ(id.identifyNow().version, 8u);
+}
+
+}  // namespace
+}  // namespace magtensor
