@@ -93,5 +93,53 @@ TEST(Background, AccumulatorAgreesWithTheBatchEstimate) {
   EXPECT_EQ(acc.samples(), 0u);
 }
 
+TEST(Background, AttitudeModelRecoversSensorOnesResponseAndCorrectsTheAbsoluteField) {
+  // Sensor 1 (and, as with an E/F calibration, the whole absolute field) reads M_1 B + c.
+  const Tetrahedron g = test::rightAngle();
+  std::mt19937_64 rng(34);
+  Mat3 m1;
+  m1 << 1.001, 0.012, -0.004, -0.002, 0.989, 0.009, 0.008, -0.005, 1.010;
+  const Vec3 c1(0.3, -0.2, 0.5);
+  std::vector<ArrayObservation> obs = manoeuvre(g, Vec3(3000, 30, 20), 400, 0.05, rng);
+  for (auto& o : obs)
+    for (auto& f : o.fields_body) f = m1 * f + c1;
+  const auto bg = estimateBackground(obs);
+  ASSERT_TRUE(bg) << bg.reason();
+  ASSERT_TRUE(bg->attitude_model);
+  EXPECT_LT(bg->attitude_model_rms_nT, 0.05);
+  const Mat3 expected = m1 / std::cbrt(m1.determinant());
+  EXPECT_LT((bg->sensor_response - expected).norm(), 1e-5) << bg->sensor_response;
+  // At any attitude the body-frame background is predicted to the noise plus the target's
+  // 0.03 nT at the manoeuvre, 3 km away (≈ 500 nT off with the world mean alone).
+  const double tol = 0.02 + dipoleField(kTarget, Vec3(3000, 30, 20)).norm();
+  Pose level;
+  level.position = Vec3(0, 30, 20);
+  ArrayObservation pass = test::observe(g, level, Dipole{Vec3::Zero(), Vec3::Zero()}, kEarth, 0, rng);
+  for (auto& f : pass.fields_body) f = m1 * f + c1;
+  EXPECT_LT((bg->bodyField(level.attitude) - pass.fields_body[0]).norm(), tol);
+  EXPECT_GT((level.attitude.conjugate() * bg->field_world - pass.fields_body[0]).norm(), 100.0);
+  // After the correction the field is the true one up to the common scale det(M_1)^(1/3).
+  const ArrayObservation fixed = bg->correctAbsoluteField(pass);
+  const double scale = std::cbrt(m1.determinant());
+  EXPECT_LT((fixed.fields_body[0] - scale * kEarth).norm(), tol);
+  EXPECT_LT((bg->correctedWorldField(level.attitude) - fixed.fields_body[0]).norm(), tol);
+}
+
+TEST(Background, SingleAttitudeFallsBackToTheWorldMean) {
+  const Tetrahedron g = test::rightAngle();
+  std::mt19937_64 rng(35);
+  std::vector<ArrayObservation> obs;
+  for (int k = 0; k < 100; ++k) {
+    Pose pose;
+    pose.position = Vec3(3000 + k, 30, 20);
+    obs.push_back(test::observe(g, pose, kTarget, kEarth, 0.05, rng));
+  }
+  const auto bg = estimateBackground(obs);
+  ASSERT_TRUE(bg) << bg.reason();
+  EXPECT_FALSE(bg->attitude_model);
+  EXPECT_NE(bg->note.find("world mean"), std::string::npos);
+  EXPECT_LT((bg->worldField(Quat::Identity()) - kEarth).norm(), 0.05);
+}
+
 }  // namespace
 }  // namespace magtensor

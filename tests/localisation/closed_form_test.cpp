@@ -167,5 +167,18 @@ TEST(ClosedForm, FiniteBaselineCorrectionRemovesTheDifferenceTensorError) {
   EXPECT_LT(worst_corrected, worst_plain / 5);
 }
 
+TEST(Observation, FromTensorReproducesTheFourSensorFields) {
+  const Tetrahedron g(SensorVectors{Vec3(0, 0, 0), Vec3(1.1, 0.1, 0), Vec3(0.2, 0.9, 0.1), Vec3(0.1, 0.2, 1.2)});
+  std::mt19937_64 rng(6);
+  Pose pose;
+  pose.position = Vec3(5, 30, 20);
+  pose.attitude = test::randomAttitude(rng);
+  const ArrayObservation obs = test::observe(g, pose, Dipole{Vec3::Zero(), Vec3(4e6, 0, 0)},
+                                             Vec3(20000, 1000, 45000), 0.05, rng);
+  const ArrayObservation back = observationFromTensor(g, pose, obs.tensor_body, obs.fields_body[0]);
+  for (int i = 0; i < kSensorCount; ++i)
+    EXPECT_LT((back.fields_body[i] - obs.fields_body[i]).norm(), 1e-9) << "sensor " << i + 1;
+}
+
 }  // namespace
 }  // namespace magtensor

@@ -92,14 +92,27 @@ TEST(ReferenceScenario, CompensatedAccuracyMeetsIssueFive) {
   EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
 }
 
-TEST(ReferenceScenario, LinearisedCompensationAlsoLocalises) {
+TEST(ReferenceScenario, LinearisedCompensationMeetsIssueFiveWithTheAbsoluteFieldCorrected) {
+  // E/F leaves sensor 1's own K_1, C_1 in the absolute field; the background's attitude model
+  // removes them (background.hpp). Without that step the same calibration is clearly worse.
   const LocalisationEvaluation ev = evaluate(trueLinearised());
   print("true E/F closed form", ev.closed_form);
   print("true E/F refined", ev.refined);
   ASSERT_TRUE(ev.background) << ev.background_error;
+  EXPECT_TRUE(ev.background->attitude_model);
   EXPECT_EQ(ev.closed_form.samples, ev.closed_form.candidates);
+  EXPECT_EQ(ev.refined.samples, ev.refined.candidates);
   EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
-  EXPECT_LE(ev.refined.position_error_median_percent, 2.0);
+  EXPECT_LE(ev.refined.position_error_median_percent, 0.5);
+  EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
+
+  LocalisationEvaluationOptions plain;
+  plain.localiser.correct_absolute_field = false;
+  const LocalisationEvaluation uncorrected = evaluateLocalisation(
+      reference().samples, reference().simulator.geometry(), trueLinearised(), plain);
+  print("true E/F refined, no |B| correction", uncorrected.refined);
+  EXPECT_GT(uncorrected.refined.moment_error_median_percent,
+            2 * ev.refined.moment_error_median_percent);
 }
 
 TEST(ReferenceScenario, UncompensatedIsReportedAndWorse) {

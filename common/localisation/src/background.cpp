@@ -49,6 +49,10 @@ void fitAttitudeModel(const std::vector<const ArrayObservation*>& chosen,
   e.body_offset = coef.row(9).transpose();
   e.attitude_model_rms_nT = std::sqrt((x * coef - y).squaredNorm() / (3.0 * static_cast<double>(n)));
   e.attitude_model = true;
+  Mat3 m = Mat3::Zero();
+  for (int b = 0; b < 3; ++b) m += e.attitude_coefficients.block<3, 3>(0, 3 * b) * e.field_world[b];
+  const double det = m.determinant();
+  if (std::isfinite(det) && det > 0.0) e.sensor_response = m / std::cbrt(det);
 }
 
 }  // namespace
@@ -61,6 +65,19 @@ Eigen::Matrix<double, 9, 1> attitudeRegressor(const Quat& attitude) {
 Vec3 BackgroundEstimate::bodyField(const Quat& attitude) const {
   if (!attitude_model) return attitude.conjugate() * field_world;
   return attitude_coefficients * attitudeRegressor(attitude) + body_offset;
+}
+
+ArrayObservation BackgroundEstimate::correctAbsoluteField(const ArrayObservation& obs) const {
+  if (!attitude_model) return obs;
+  ArrayObservation out = obs;
+  const Vec3 shift = sensor_response.inverse() * (obs.fields_body[0] - body_offset) - obs.fields_body[0];
+  for (auto& f : out.fields_body) f += shift;
+  return out;
+}
+
+Vec3 BackgroundEstimate::correctedWorldField(const Quat& attitude) const {
+  if (!attitude_model) return field_world;
+  return attitude * (sensor_response.inverse() * (bodyField(attitude) - body_offset));
 }
 
 Result<BackgroundEstimate> estimateBackground(const std::vector<ArrayObservation>& observations,

@@ -18,9 +18,9 @@ std::optional<BackgroundEstimate> Localiser::background() const {
   return std::nullopt;
 }
 
-LocalisationOutput Localiser::process(const ArrayObservation& obs) {
+LocalisationOutput Localiser::process(const ArrayObservation& in) {
   LocalisationOutput out;
-  if (!fixed_background_) out.background_sample = accumulator_.add(obs);
+  if (!fixed_background_) out.background_sample = accumulator_.add(in);
 
   std::optional<BackgroundEstimate> bg = background();
   if (!bg) {
@@ -29,22 +29,23 @@ LocalisationOutput Localiser::process(const ArrayObservation& obs) {
     window_.clear();
     return out;
   }
-  out.closed_form = closedFormEstimate(obs, geometry_, bg->worldField(obs.pose.attitude),
-                                       options_.closed_form);
+  const bool correct = options_.correct_absolute_field && bg->attitude_model;
+  const ArrayObservation o = correct ? bg->correctAbsoluteField(in) : in;
+  const Vec3 background = correct ? bg->correctedWorldField(o.pose.attitude) : bg->worldField(o.pose.attitude);
+  out.closed_form = closedFormEstimate(o, geometry_, background, options_.closed_form);
   if (!out.closed_form) {
     window_.clear();  // target lost: windows hold consecutive usable samples only
     out.refined = Result<RefinedEstimate>::refused("no closed form to start from");
     return out;
   }
-  window_.push_back(obs);
+  window_.push_back(o);
   while (window_.size() > std::max<std::size_t>(options_.refinement.window, 1)) window_.pop_front();
   if (!options_.refine) {
     out.refined = Result<RefinedEstimate>::refused("refinement disabled");
     return out;
   }
   const std::vector<ArrayObservation> window(window_.begin(), window_.end());
-  out.refined = refineDipole(window, geometry_, out.closed_form->dipole,
-                             bg->worldField(obs.pose.attitude),
+  out.refined = refineDipole(window, geometry_, out.closed_form->dipole, background,
                              options_.refinement);
   return out;
 }

@@ -31,6 +31,19 @@ ArrayObservation makeObservation(const Calibration& cal, const Tetrahedron& geom
   return obs;
 }
 
+ArrayObservation observationFromTensor(const Tetrahedron& geometry, const Pose& pose,
+                                       const Mat3& tensor_body, const Vec3& sensor1_field_body,
+                                       std::int64_t timestamp_ns) {
+  ArrayObservation obs;
+  obs.timestamp_ns = timestamp_ns;
+  obs.pose = pose;
+  obs.tensor_body = tensor_body;
+  const Mat3 diffs = tensor_body * geometry.edges();
+  obs.fields_body[0] = sensor1_field_body;
+  for (int i = 1; i < kSensorCount; ++i) obs.fields_body[i] = sensor1_field_body + diffs.col(i - 1);
+  return obs;
+}
+
 Mat3 tensorWorld(const ArrayObservation& obs) {
   const Mat3 R = obs.pose.attitude.toRotationMatrix();
   return R * obs.tensor_body * R.transpose();

@@ -13,6 +13,13 @@
 // least squares and the background at a sample is predicted at its attitude; otherwise the
 // world mean is used (attitude_model == false). For error-free or sensor-level-calibrated
 // readings both agree to the noise.
+//
+// The same fit recovers sensor 1's response: W(:, a + 3b) = M_1(:, a)·B_e(b), so
+// M ∝ Σ_b W(:, 3b..3b+2)·B̄(b) with B̄ the world mean, normalised to det M = 1 (a uniform field
+// of unknown magnitude cannot fix the common scale). correctAbsoluteField() applies
+// B̂ = M⁻¹(B'_1 − c) to sensor 1 and shifts the other three by the same amount (their
+// differences to sensor 1 are what the tensor calibration already corrected). On sensor-level
+// calibrated data M ≈ I, c ≈ 0 and nothing changes.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -51,10 +58,15 @@ struct BackgroundEstimate {
   Mat39 attitude_coefficients = Mat39::Zero();  // W of b_body(R) = W·vec(Rᵀ) + c
   Vec3 body_offset = Vec3::Zero();              // c
   double attitude_model_rms_nT = 0.0;           // fit residual RMS per axis
+  Mat3 sensor_response = Mat3::Identity();      // M (det 1), from W; identity without the model
 
   // Background at a sample of this attitude, body frame and world frame.
   Vec3 bodyField(const Quat& attitude) const;
   Vec3 worldField(const Quat& attitude) const { return attitude * bodyField(attitude); }
+  // The observation with its absolute field corrected (see above); unchanged without the model.
+  ArrayObservation correctAbsoluteField(const ArrayObservation& obs) const;
+  // Background at this attitude after that correction, world frame.
+  Vec3 correctedWorldField(const Quat& attitude) const;
 };
 
 // vec(Rᵀ) as used by the attitude model (column-major).

@@ -18,6 +18,9 @@ struct LocaliserOptions {
   ClosedFormOptions closed_form;
   RefinementOptions refinement;
   bool refine = true;
+  // Correct the absolute field with the background's sensor-1 response (background.hpp) before
+  // localising; matters for E/F calibrations, a no-op for sensor-level ones.
+  bool correct_absolute_field = true;
 };
 
 struct LocalisationOutput {

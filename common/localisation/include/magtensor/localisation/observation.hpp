@@ -31,6 +31,12 @@ ArrayObservation makeObservation(const Calibration& cal, const Tetrahedron& geom
                                  const Pose& pose, const SensorVectors& raw,
                                  std::int64_t timestamp_ns = 0);
 
+// From what the tensor topic carries (compensated Ĝ and the calibrated field at sensor 1, body
+// frame): B̂_i = B̂_1 + Ĝ·(r_i − r_1), lossless since Ĝ·A is the three corrected differences.
+ArrayObservation observationFromTensor(const Tetrahedron& geometry, const Pose& pose,
+                                       const Mat3& tensor_body, const Vec3& sensor1_field_body,
+                                       std::int64_t timestamp_ns = 0);
+
 // World-frame views (NED): R Ĝ Rᵀ, the mean of the four sensor fields rotated to the world
 // (the field at the array centroid to second order), and the centroid's world position.
 Mat3 tensorWorld(const ArrayObservation& obs);
