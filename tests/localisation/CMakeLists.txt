@@ -7,3 +7,9 @@ magtensor_add_gtest(magtensor-test-localisation-reference
   SOURCES reference_scenario_test.cpp
   LIBS magtensor_localisation magtensor_scenario
   LABELS localisation)
+if(TARGET magtensor_localisation_logic)
+  magtensor_add_gtest(magtensor-test-localisation-component
+    SOURCES component_test.cpp
+    LIBS magtensor_localisation_logic magtensor_scenario
+    LABELS localisation)
+endif()

@@ -18,7 +18,7 @@ std::optional<BackgroundEstimate> Localiser::background() const {
   return std::nullopt;
 }
 
-LocalisationOutput Localiser::process(const ArrayObservation& in) {
+LocalisationOutput Localiser::process(const ArrayObservation& in, bool refine) {
   LocalisationOutput out;
   if (!fixed_background_) out.background_sample = accumulator_.add(in);
 
@@ -40,7 +40,7 @@ LocalisationOutput Localiser::process(const ArrayObservation& in) {
   }
   window_.push_back(o);
   while (window_.size() > std::max<std::size_t>(options_.refinement.window, 1)) window_.pop_front();
-  if (!options_.refine) {
+  if (!options_.refine || !refine) {
     out.refined = Result<RefinedEstimate>::refused("refinement disabled");
     return out;
   }

@@ -37,7 +37,9 @@ class Localiser {
   void setBackground(const BackgroundEstimate& background);
   std::optional<BackgroundEstimate> background() const;
 
-  LocalisationOutput process(const ArrayObservation& obs);
+  // `refine` false skips the Ipopt fit for this sample (the window is still updated), e.g. when
+  // a rate-limited publisher has nothing to send.
+  LocalisationOutput process(const ArrayObservation& obs, bool refine = true);
 
   // Drops the window (e.g. between passes); keeps the background.
   void resetWindow() { window_.clear(); }

@@ -1,0 +1,204 @@
+#include "localisation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace magtensor {
+
+TargetLocaliser::TargetLocaliser(LocalisationSettings settings)
+    : settings_(std::move(settings)),
+      geometry_(settings_.positions),
+      localiser_(geometry_, settings_.localiser) {}
+
+std::optional<LocalisationRejection> TargetLocaliser::offerCalibration(const Calibration& c,
+                                                                       std::uint32_t array_id) {
+  if (array_id != settings_.array_id)
+    return LocalisationRejection{"calibration_other_array",
+                                 "calibration for array " + std::to_string(array_id) + ", serving " +
+                                     std::to_string(settings_.array_id)};
+  if (calibration_ && c.version <= calibration_->version)
+    return LocalisationRejection{"calibration_not_newer",
+                                 "calibration version " + std::to_string(c.version) + " not above " +
+                                     std::to_string(calibration_->version)};
+  const bool finite = c.ef.E.allFinite() && c.ef.F.allFinite() &&
+                      std::all_of(c.sensors.begin(), c.sensors.end(), [](const SensorCorrection& s) {
+                        return s.M.allFinite() && s.offset.allFinite() && std::abs(s.M.determinant()) > 0;
+                      });
+  if (!finite)
+    return LocalisationRejection{"calibration_invalid", "calibration version " +
+                                                            std::to_string(c.version) +
+                                                            " has non-finite or singular parameters"};
+  calibration_ = c;
+  // Re-compensate the history with the new calibration: its quiet samples are the background.
+  quiet_.clear();
+  const double threshold = settings_.localiser.background.max_gradient_norm_nT_per_m;
+  for (const auto& s : history_) {
+    ArrayObservation obs = makeObservation(c, geometry_, s.pose, s.raw, s.timestamp_ns);
+    if (obs.tensor_body.norm() <= threshold) quiet_.push_back(std::move(obs));
+  }
+  background_dirty_ = true;
+  background_.reset();
+  localiser_.resetWindow();
+  window_ids_.clear();
+  return std::nullopt;
+}
+
+LocalisationStep TargetLocaliser::offerTensor(const TensorInput& t) {
+  LocalisationStep step;
+  if (t.array_id != settings_.array_id) {
+    step.rejected = LocalisationRejection{"tensor_other_array", "tensor " + std::to_string(t.sequence) +
+                                                                    " for array " + std::to_string(t.array_id)};
+    return step;
+  }
+  if (!t.raw_gradient.allFinite() || !t.calibrated_field.allFinite() ||
+      (t.compensated_valid && !t.compensated.allFinite())) {
+    step.rejected = LocalisationRejection{"tensor_not_finite", "tensor " + std::to_string(t.sequence) +
+                                                                   " holds a non-finite value"};
+    return step;
+  }
+  pending_tensors_[t.sequence] = t;
+  while (pending_tensors_.size() > settings_.max_pending) pending_tensors_.erase(pending_tensors_.begin());
+  return pairIfComplete(t.sequence);
+}
+
+LocalisationStep TargetLocaliser::offerNavigation(const NavigationInput& n) {
+  LocalisationStep step;
+  if (n.array_id != settings_.array_id) {
+    step.rejected = LocalisationRejection{"navigation_other_array", "navigation " + std::to_string(n.sequence) +
+                                                                        " for array " + std::to_string(n.array_id)};
+    return step;
+  }
+  if (!n.pose.position.allFinite() || !n.pose.attitude.coeffs().allFinite() ||
+      std::abs(n.pose.attitude.norm() - 1.0) > 1e-6) {
+    step.rejected = LocalisationRejection{"navigation_invalid", "navigation " + std::to_string(n.sequence) +
+                                                                    ": non-finite position or non-unit attitude"};
+    return step;
+  }
+  pending_navigation_[n.sequence] = n;
+  while (pending_navigation_.size() > settings_.max_pending)
+    pending_navigation_.erase(pending_navigation_.begin());
+  return pairIfComplete(n.sequence);
+}
+
+LocalisationStep TargetLocaliser::pairIfComplete(std::uint64_t sequence) {
+  const auto t = pending_tensors_.find(sequence);
+  const auto n = pending_navigation_.find(sequence);
+  if (t == pending_tensors_.end() || n == pending_navigation_.end()) return {};
+  const TensorInput tensor = t->second;
+  const NavigationInput nav = n->second;
+  pending_tensors_.erase(t);
+  pending_navigation_.erase(n);
+  return process(tensor, nav);
+}
+
+std::optional<SensorVectors> TargetLocaliser::rawReadings(const TensorInput& t) const {
+  Vec3 b1 = t.calibrated_field;  // raw B'_1 unless a sensor-level correction was applied
+  if (t.compensated_valid) {
+    if (!calibration_ || calibration_->version != t.calibration_version) return std::nullopt;
+    if (calibration_->kind == CalibrationKind::SensorLevel) {
+      const SensorCorrection& c = calibration_->sensors[0];
+      b1 = c.M.inverse() * t.calibrated_field + c.offset;
+    }
+  }
+  SensorVectors raw;
+  const Mat3 diffs = t.raw_gradient * geometry_.edges();
+  raw[0] = b1;
+  for (int i = 1; i < kSensorCount; ++i) raw[i] = b1 + diffs.col(i - 1);
+  return raw;
+}
+
+void TargetLocaliser::refreshBackground() {
+  if (!background_dirty_) return;
+  background_dirty_ = false;
+  BackgroundOptions opt = settings_.localiser.background;
+  opt.fallback_quietest = 0;  // a stream only uses samples that really are quiet
+  const auto bg = estimateBackground(quiet_, opt);
+  if (bg) {
+    background_ = *bg;
+    localiser_.setBackground(*bg);
+  }
+}
+
+LocalisationStep TargetLocaliser::process(const TensorInput& t, const NavigationInput& n) {
+  LocalisationStep step;
+  if (const auto raw = rawReadings(t)) {
+    history_.push_back(Stored{t.sequence, t.source_timestamp_ns, n.pose, *raw});
+    while (history_.size() > settings_.history_samples) history_.pop_front();
+  }
+  if (!t.compensated_valid) {
+    step.no_estimate = "uncompensated tensor (no calibration yet)";
+    return step;
+  }
+  if (!calibration_ || calibration_->version != t.calibration_version) {
+    step.no_estimate = "tensor of calibration version " + std::to_string(t.calibration_version) +
+                       ", calibration in use " +
+                       (calibration_ ? std::to_string(calibration_->version) : std::string("none"));
+    return step;
+  }
+  const ArrayObservation obs =
+      observationFromTensor(geometry_, n.pose, t.compensated, t.calibrated_field, t.source_timestamp_ns);
+  if (obs.tensor_body.norm() <= settings_.localiser.background.max_gradient_norm_nT_per_m) {
+    quiet_.push_back(obs);
+    background_dirty_ = true;
+    step.no_estimate = "quiet sample (background)";
+    return step;
+  }
+  refreshBackground();
+  if (!background_) {
+    step.no_estimate = "no background: " + std::to_string(quiet_.size()) + " quiet samples";
+    return step;
+  }
+  const bool due = !last_published_ns_ ||
+                   static_cast<double>(t.source_timestamp_ns - *last_published_ns_) * 1e-9 >=
+                       settings_.publish_period_s;
+  const LocalisationOutput out = localiser_.process(obs, due);
+  if (!out.closed_form) {
+    window_ids_.clear();
+    if (had_estimate_) {
+      ++target_id_;  // the target was lost: the next one is a new target
+      had_estimate_ = false;
+    }
+    step.no_estimate = out.closed_form.reason();
+    return step;
+  }
+  window_ids_.emplace_back(t.sequence, t.source_timestamp_ns);
+  while (window_ids_.size() > localiser_.windowSize()) window_ids_.pop_front();
+  had_estimate_ = true;
+  if (!due) return step;
+
+  TargetEstimateOutput e;
+  e.array_id = settings_.array_id;
+  e.target_id = target_id_;
+  e.calibration_version = t.calibration_version;
+  if (out.refined && out.refined->quality.usable()) {
+    const RefinedEstimate& r = *out.refined;
+    e.kind = "refined";
+    e.dipole = r.dipole;
+    e.position_covariance = r.covariance.block<3, 3>(0, 0);
+    e.moment_covariance = r.covariance.block<3, 3>(3, 3);
+    e.quality = r.quality.good() ? 1.0 : 0.75;
+    e.residual_rms_nT = r.residual_rms_nT;
+    e.detail = r.quality.describe();
+    e.first_sequence = window_ids_.front().first;
+    e.first_timestamp_ns = window_ids_.front().second;
+  } else {
+    if (!settings_.publish_closed_form) {
+      step.no_estimate = out.refined ? out.refined->quality.describe() : out.refined.reason();
+      return step;
+    }
+    e.kind = "closed_form";
+    e.dipole = out.closed_form->dipole;
+    e.quality = 0.5;
+    e.detail = out.refined ? out.refined->quality.describe() : out.refined.reason();
+    e.first_sequence = t.sequence;
+    e.first_timestamp_ns = t.source_timestamp_ns;
+  }
+  e.last_sequence = t.sequence;
+  e.last_timestamp_ns = t.source_timestamp_ns;
+  last_published_ns_ = t.source_timestamp_ns;
+  step.publish = e;
+  return step;
+}
+
+}  // namespace magtensor

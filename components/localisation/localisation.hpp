@@ -1,0 +1,125 @@
+#pragma once
+// Localisation logic of magtensor-localisation, DDS-free (issue 5): pairs tensors with
+// navigation by sequence number, keeps the background estimate current, runs the Localiser
+// (common/localisation) and decides what to publish at the configured rate.
+//
+// Background after a (new) calibration: the manoeuvre usually happens before any calibration
+// exists, so its tensors arrive uncompensated. Every paired sample is therefore kept (bounded
+// history) as raw readings, recovered losslessly from the tensor topic: B'_1 is the published
+// field (raw when uncompensated, or undone through sensor 1's correction) and
+// B'_i = B'_1 + G'·(r_i − r_1). When a calibration arrives the history is compensated with it
+// and the quiet samples (‖Ĝ‖_F ≤ threshold) give the background (background.hpp).
+//
+// Published quality: 1.0 refined and residual-consistent, 0.75 refined (usable, residual above
+// the configured noise), 0.5 closed form only (no covariance: zero matrices).
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "magtensor/localisation/localiser.hpp"
+
+namespace magtensor {
+
+struct LocalisationSettings {
+  std::uint32_t array_id = 1;
+  SensorVectors positions{};          // nominal sensor positions (body frame, m)
+  LocaliserOptions localiser;
+  double publish_period_s = 1.0;      // at most one estimate per period (source clock)
+  bool publish_closed_form = true;    // publish the closed form when no usable refinement
+  std::size_t history_samples = 6000; // paired samples kept for re-estimating the background
+  std::size_t max_pending = 256;      // unpaired tensors / navigation states kept
+};
+
+// What the tensor topic carries, in core types (idl/tensor.idl).
+struct TensorInput {
+  std::uint32_t array_id = 0;
+  std::uint64_t sequence = 0;
+  std::int64_t source_timestamp_ns = 0;
+  Mat3 raw_gradient = Mat3::Zero();
+  bool compensated_valid = false;
+  Mat3 compensated = Mat3::Zero();
+  Vec3 calibrated_field = Vec3::Zero();  // sensor 1, body frame
+  std::uint64_t calibration_version = 0;
+};
+
+struct NavigationInput {
+  std::uint32_t array_id = 0;
+  std::uint64_t sequence = 0;
+  std::int64_t timestamp_ns = 0;
+  Pose pose;
+};
+
+struct TargetEstimateOutput {
+  std::uint32_t array_id = 0;
+  std::uint32_t target_id = 0;
+  std::uint64_t first_sequence = 0, last_sequence = 0;
+  std::int64_t first_timestamp_ns = 0, last_timestamp_ns = 0;
+  Dipole dipole;                                // world frame (NED)
+  Mat3 position_covariance = Mat3::Zero();      // m²
+  Mat3 moment_covariance = Mat3::Zero();        // (A·m²)²
+  double quality = 0.0;
+  double residual_rms_nT = 0.0;                 // refinement's field residual (nT)
+  std::uint64_t calibration_version = 0;
+  std::string kind;                             // "refined" or "closed_form"
+  std::string detail;                           // quality description or refinement refusal
+};
+
+struct LocalisationRejection {
+  std::string reason;   // short code for the status counters
+  std::string message;  // names the sample and the problem
+};
+
+// Outcome of one input: at most one of these is set.
+struct LocalisationStep {
+  std::optional<TargetEstimateOutput> publish;
+  std::optional<LocalisationRejection> rejected;  // input refused (wrong array, not finite, ...)
+  std::optional<std::string> no_estimate;         // sample processed, no estimate (reason)
+};
+
+class TargetLocaliser {
+ public:
+  explicit TargetLocaliser(LocalisationSettings settings);
+
+  // Used when for our array, finite, and newer than the one in use; the history is
+  // re-compensated with it and the background re-estimated.
+  std::optional<LocalisationRejection> offerCalibration(const Calibration& c, std::uint32_t array_id);
+  LocalisationStep offerTensor(const TensorInput& t);
+  LocalisationStep offerNavigation(const NavigationInput& n);
+
+  const std::optional<Calibration>& calibration() const { return calibration_; }
+  std::optional<BackgroundEstimate> background() const { return background_; }
+  std::size_t historySize() const { return history_.size(); }
+  std::size_t quietSamples() const { return quiet_.size(); }
+
+ private:
+  struct Stored {
+    std::uint64_t sequence;
+    std::int64_t timestamp_ns;
+    Pose pose;
+    SensorVectors raw;
+  };
+  LocalisationStep pairIfComplete(std::uint64_t sequence);
+  LocalisationStep process(const TensorInput& t, const NavigationInput& n);
+  std::optional<SensorVectors> rawReadings(const TensorInput& t) const;
+  void refreshBackground();
+
+  LocalisationSettings settings_;
+  Tetrahedron geometry_;
+  Localiser localiser_;
+  std::optional<Calibration> calibration_;
+  std::map<std::uint64_t, TensorInput> pending_tensors_;
+  std::map<std::uint64_t, NavigationInput> pending_navigation_;
+  std::deque<Stored> history_;
+  std::vector<ArrayObservation> quiet_;  // quiet samples under the current calibration
+  bool background_dirty_ = false;
+  std::optional<BackgroundEstimate> background_;
+  std::deque<std::pair<std::uint64_t, std::int64_t>> window_ids_;  // sequence, timestamp
+  std::uint32_t target_id_ = 1;
+  bool had_estimate_ = false;
+  std::optional<std::int64_t> last_published_ns_;
+};
+
+}  // namespace magtensor

@@ -1,0 +1,240 @@
+#include "localisation_node.hpp"
+
+#include <variant>
+
+#include "calibrationPubSubTypes.h"
+#include "magtensor/dds/convert.hpp"
+#include "magtensor/dds/log.hpp"
+#include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/queue.hpp"
+#include "magtensor/dds/shutdown.hpp"
+#include "magtensor/dds/status.hpp"
+#include "sensorPubSubTypes.h"
+#include "targetPubSubTypes.h"
+#include "tensorPubSubTypes.h"
+
+namespace magtensor {
+
+using namespace std::chrono_literals;
+namespace m = magtensor::msg;
+
+std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv) {
+  dds::CommandLine cli("magtensor-localisation",
+                       "Locates one dipole target at a time from compensated tensors and navigation\n"
+                       "(METHOD §9: closed form, then an Ipopt fit over a sliding window) and publishes\n"
+                       "target estimates in the world frame at the configured rate.");
+  std::optional<std::string> array_id, period, window;
+  cli.add("--array-id", "N", "array served (overrides <array id>)", [&](const std::string& v) { array_id = v; });
+  cli.add("--period", "S", "publish period, s (overrides <publish period_s>)", [&](const std::string& v) { period = v; });
+  cli.add("--window", "N", "refinement window, samples (overrides <refinement window>)",
+          [&](const std::string& v) { window = v; });
+  if (!cli.parse(argc, argv)) return std::nullopt;
+  dds::XmlConfig xml(cli.config_file, "localisation");
+  LocalisationConfig c;
+  c.common = xml.common();
+  cli.applyCommon(c.common);
+  const auto* e = xml.child(xml.root(), "localisation", true);
+  const auto array = dds::readArray(xml, xml.child(e, "array", true), c.common);
+  auto& s = c.settings;
+  s.array_id = array.id;
+  s.positions = array.positions;
+  auto& lo = s.localiser;
+  if (const auto* p = xml.child(e, "publish", false)) {
+    s.publish_period_s = xml.number(p, "period_s", s.publish_period_s);
+    s.publish_closed_form = xml.boolean(p, "closed_form", s.publish_closed_form);
+  }
+  if (const auto* b = xml.child(e, "background", false)) {
+    lo.background.max_gradient_norm_nT_per_m =
+        xml.number(b, "max_gradient_nT_per_m", lo.background.max_gradient_norm_nT_per_m);
+    lo.background.min_samples = static_cast<std::size_t>(
+        xml.integer(b, "min_samples", static_cast<long>(lo.background.min_samples)));
+    lo.background.attitude_model = xml.boolean(b, "attitude_model", lo.background.attitude_model);
+    s.history_samples = static_cast<std::size_t>(
+        xml.integer(b, "history_samples", static_cast<long>(s.history_samples)));
+    lo.correct_absolute_field = xml.boolean(b, "correct_absolute_field", lo.correct_absolute_field);
+  }
+  if (const auto* f = xml.child(e, "closed_form", false)) {
+    lo.closed_form.min_gradient_norm_nT_per_m =
+        xml.number(f, "min_gradient_nT_per_m", lo.closed_form.min_gradient_norm_nT_per_m);
+    lo.closed_form.max_range_m = xml.number(f, "max_range_m", lo.closed_form.max_range_m);
+    lo.closed_form.baseline_corrections = static_cast<int>(
+        xml.integer(f, "baseline_corrections", lo.closed_form.baseline_corrections));
+  }
+  if (const auto* r = xml.child(e, "refinement", false)) {
+    lo.refine = xml.boolean(r, "enabled", lo.refine);
+    lo.refinement.window = static_cast<std::size_t>(
+        xml.integer(r, "window", static_cast<long>(lo.refinement.window)));
+    lo.refinement.noise_nT = xml.number(r, "noise_nT", lo.refinement.noise_nT);
+    lo.refinement.max_range_m = xml.number(r, "max_range_m", lo.refinement.max_range_m);
+  }
+  if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
+  if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
+  if (window) lo.refinement.window = static_cast<std::size_t>(dds::parseNumber(*window, "--window"));
+  if (!(s.publish_period_s >= 0.0)) throw dds::ConfigError("publish period must be >= 0 s");
+  if (lo.refinement.window < 1) throw dds::ConfigError("refinement window must be at least 1 sample");
+  if (lo.background.min_samples < 1) throw dds::ConfigError("background min_samples must be at least 1");
+  if (s.history_samples < 1) throw dds::ConfigError("background history_samples must be at least 1");
+  return c;
+}
+
+namespace {
+
+TensorInput fromMsg(const m::TensorSample& t) {
+  TensorInput in;
+  in.array_id = t.array_id();
+  in.sequence = t.sequence_number();
+  in.source_timestamp_ns = t.source_timestamp_ns();
+  in.raw_gradient = dds::fromMsg(t.raw_gradient());
+  in.compensated_valid = t.compensated_valid();
+  in.compensated = dds::fromMsg(t.compensated_gradient());
+  in.calibrated_field = dds::fromMsg(t.calibrated_field());
+  in.calibration_version = t.calibration_version();
+  return in;
+}
+
+NavigationInput fromMsg(const m::NavigationState& n) {
+  NavigationInput in;
+  in.array_id = n.array_id();
+  in.sequence = n.sequence_number();
+  in.timestamp_ns = n.timestamp_ns();
+  in.pose.position = dds::fromMsg(n.position());
+  in.pose.attitude = dds::fromMsg(n.attitude());
+  return in;
+}
+
+m::TargetEstimate toMsg(const TargetEstimateOutput& e) {
+  m::TargetEstimate t;
+  t.array_id(e.array_id);
+  t.target_id(e.target_id);
+  t.first_sequence(e.first_sequence);
+  t.last_sequence(e.last_sequence);
+  t.first_timestamp_ns(e.first_timestamp_ns);
+  t.last_timestamp_ns(e.last_timestamp_ns);
+  t.estimate_timestamp_ns(dds::wallClockNs());
+  t.position(dds::toMsg(e.dipole.position));
+  t.moment(dds::toMsg(e.dipole.moment));
+  t.position_covariance(dds::toMsg(e.position_covariance));
+  t.moment_covariance(dds::toMsg(e.moment_covariance));
+  t.quality(e.quality);
+  t.residual_rms(e.residual_rms_nT);
+  t.calibration_version(e.calibration_version);
+  return t;
+}
+
+// Status reasons are short codes: the refusal text up to its first ':'.
+std::string reasonCode(const std::string& text) {
+  std::string code = text.substr(0, text.find(':'));
+  for (auto& ch : code)
+    if (ch == ' ' || ch == '(' || ch == ')') ch = '_';
+  return code.substr(0, 60);
+}
+
+}  // namespace
+
+struct LocalisationNode::Impl {
+  using Item = std::variant<m::TensorSample, m::NavigationState, m::Calibration>;
+  explicit Impl(LocalisationConfig c)
+      : config(std::move(c)),
+        logic(config.settings),
+        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
+                    config.common.participant_profile, config.common.name),
+        estimates(participant, config.common.topic("target_estimate").name,
+                  config.common.topic("target_estimate").profile),
+        status(participant, config.common, counters),
+        calibration_reader(participant, config.common.topic("calibration").name,
+                           config.common.topic("calibration").profile,
+                           [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
+        nav_reader(participant, config.common.topic("navigation").name, config.common.topic("navigation").profile,
+                   [this](const m::NavigationState& n, const auto&) { queue.push(Item(n)); }),
+        tensor_reader(participant, config.common.topic("tensor").name, config.common.topic("tensor").profile,
+                      [this](const m::TensorSample& t, const auto&) { queue.push(Item(t)); }) {}
+  LocalisationConfig config;
+  TargetLocaliser logic;
+  dds::BlockingQueue<Item> queue;
+  dds::Counters counters;
+  dds::Participant participant;
+  dds::Publisher<m::TargetEstimate, m::TargetEstimatePubSubType> estimates;
+  dds::StatusReporter status;
+  dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
+  dds::Subscriber<m::NavigationState, m::NavigationStatePubSubType> nav_reader;
+  dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader;
+  std::string last_no_estimate;
+
+  void handle(const LocalisationStep& step) {
+    if (step.rejected) {
+      counters.rejected(step.rejected->reason);
+      dds::warnLog("input_rejected").kv("reason", step.rejected->reason).kv("detail", step.rejected->message);
+    }
+    if (step.no_estimate) {
+      // Counted under their reason; logged when the reason changes, not per sample.
+      if (*step.no_estimate != "quiet sample (background)") counters.rejected(reasonCode(*step.no_estimate));
+      const std::string code = reasonCode(*step.no_estimate);
+      if (code != last_no_estimate) {
+        dds::infoLog("no_estimate").kv("reason", *step.no_estimate);
+        last_no_estimate = code;
+      }
+    }
+    if (step.publish) {
+      last_no_estimate.clear();
+      const auto& e = *step.publish;
+      if (!estimates.write(toMsg(e))) {
+        counters.rejected("write_failed");
+        dds::warnLog("write_failed").kv("sequence", e.last_sequence);
+        return;
+      }
+      counters.published();
+      dds::infoLog("target_estimate").kv("target_id", e.target_id).kv("kind", e.kind)
+          .kv("x_m", e.dipole.position.x()).kv("y_m", e.dipole.position.y()).kv("z_m", e.dipole.position.z())
+          .kv("moment_Am2", e.dipole.moment.norm()).kv("quality", e.quality).kv("detail", e.detail)
+          .kv("last_sequence", e.last_sequence);
+    }
+  }
+};
+
+LocalisationNode::LocalisationNode(LocalisationConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+LocalisationNode::~LocalisationNode() {
+  if (impl_) impl_->status.setState(dds::ComponentState::Stopping, "shutting down");
+}
+
+int LocalisationNode::run() {
+  auto& I = *impl_;
+  I.status.setState(dds::ComponentState::Running, "waiting for calibration and tensors");
+  while (!dds::Shutdown::requested()) {
+    I.status.tick();
+    auto item = I.queue.popFor(100ms);
+    if (!item) continue;
+    if (auto* cal = std::get_if<m::Calibration>(&*item)) {
+      Calibration c;
+      try {
+        c = dds::fromMsg(*cal);
+      } catch (const std::exception& ex) {
+        I.counters.rejected("calibration_invalid");
+        dds::warnLog("calibration_rejected").kv("reason", "calibration_invalid").kv("detail", ex.what());
+        continue;
+      }
+      if (auto rej = I.logic.offerCalibration(c, cal->array_id())) {
+        I.counters.rejected(rej->reason);
+        dds::warnLog("calibration_rejected").kv("reason", rej->reason).kv("detail", rej->message);
+      } else {
+        dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
+            .kv("history", I.logic.historySize()).kv("quiet_samples", I.logic.quietSamples());
+        I.status.setState(dds::ComponentState::Running,
+                          "calibration " + std::to_string(c.version) + " (" + c.method + ")");
+      }
+      continue;
+    }
+    I.counters.received();
+    if (auto* t = std::get_if<m::TensorSample>(&*item)) {
+      I.handle(I.logic.offerTensor(fromMsg(*t)));
+    } else {
+      I.handle(I.logic.offerNavigation(fromMsg(std::get<m::NavigationState>(*item))));
+    }
+  }
+  I.estimates.waitForAcknowledgments(2000ms);
+  const auto snap = I.counters.snapshot();
+  dds::infoLog("localisation_stopped").kv("received", snap.received).kv("published", snap.published)
+      .kv("rejected", snap.rejected);
+  return 0;
+}
+
+}  // namespace magtensor

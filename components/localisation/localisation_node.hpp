@@ -1,0 +1,30 @@
+#pragma once
+// magtensor-localisation: compensated tensors + navigation (+ calibration, for the background
+// after a new calibration) -> dipole target estimates in the world frame (issue 5).
+#include <memory>
+#include <optional>
+
+#include "localisation.hpp"
+#include "magtensor/dds/config.hpp"
+
+namespace magtensor {
+
+struct LocalisationConfig {
+  dds::ComponentConfig common;
+  LocalisationSettings settings;
+};
+
+std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv);
+
+class LocalisationNode {
+ public:
+  explicit LocalisationNode(LocalisationConfig config);
+  ~LocalisationNode();
+  int run();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace magtensor

@@ -1,0 +1,144 @@
+// magtensor-localisation's logic without DDS: the stream the compensator and the acquisition
+// publish for the reference scenario (manoeuvre before any calibration, then the pass).
+#include "localisation.hpp"
+
+#include <gtest/gtest.h>
+
+#include "magtensor/scenario/scenario_xml.hpp"
+#include "magtensor/scenario/simulator.hpp"
+
+namespace magtensor {
+namespace {
+
+struct Stream {
+  Scenario scenario = loadScenarioFile(MAGTENSOR_SOURCE_DIR "/deploy/scenarios/paper.xml");
+  Simulator simulator{scenario};
+  std::vector<SimulatedSample> samples = simulator.run();
+  Calibration calibration;  // exact sensor-level (what a perfect §6 calibration finds)
+  Stream() {
+    calibration.method = "exact";
+    calibration.kind = CalibrationKind::SensorLevel;
+    calibration.version = 1;
+    for (int i = 0; i < kSensorCount; ++i)
+      calibration.sensors[i] = SensorCorrection::inverseOf(simulator.responses()[i]);
+  }
+  // What the compensator publishes for sample k (compensation.cpp does the same).
+  TensorInput tensor(std::size_t k, const Calibration* cal) const {
+    const RawSample& s = samples[k].sample;
+    TensorInput t;
+    t.array_id = s.array_id;
+    t.sequence = s.sequence;
+    t.source_timestamp_ns = s.timestamp_ns;
+    t.raw_gradient = simulator.geometry().gradient(s.raw);
+    t.compensated_valid = cal != nullptr;
+    if (cal) {
+      t.compensated = compensatedTensor(*cal, simulator.geometry(), s.raw);
+      t.calibrated_field = calibratedField(*cal, s.raw);
+      t.calibration_version = cal->version;
+    } else {
+      t.calibrated_field = s.raw[0];
+    }
+    return t;
+  }
+  NavigationInput navigation(std::size_t k) const {
+    const RawSample& s = samples[k].sample;
+    return NavigationInput{s.array_id, s.sequence, s.timestamp_ns, s.pose};
+  }
+};
+const Stream& stream() {
+  static const Stream s;
+  return s;
+}
+
+LocalisationSettings settings() {
+  LocalisationSettings s;
+  s.array_id = stream().scenario.array_id;
+  s.positions = stream().scenario.nominalPositions();
+  s.localiser.refinement.noise_nT = stream().scenario.noise_nT;
+  return s;
+}
+
+TEST(LocalisationComponent, LearnsTheBackgroundAfterTheCalibrationAndPublishesAtTheRate) {
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  std::vector<TargetEstimateOutput> published;
+  std::size_t uncompensated = 0;
+  const std::size_t manoeuvre = st.scenario.segment("manoeuvre").samples;
+  for (std::size_t k = 0; k < st.samples.size(); ++k) {
+    if (k == manoeuvre) {
+      // The identifier publishes after the manoeuvre: the history is compensated with it.
+      ASSERT_FALSE(loc.offerCalibration(st.calibration, st.scenario.array_id));
+      EXPECT_EQ(loc.quietSamples(), manoeuvre);
+    }
+    const Calibration* cal = k < manoeuvre ? nullptr : &st.calibration;
+    // Navigation before the tensor for even samples, after it for odd ones.
+    LocalisationStep a = k % 2 ? loc.offerTensor(st.tensor(k, cal)) : loc.offerNavigation(st.navigation(k));
+    EXPECT_FALSE(a.publish || a.no_estimate || a.rejected) << "sample " << k << " processed unpaired";
+    LocalisationStep b = k % 2 ? loc.offerNavigation(st.navigation(k)) : loc.offerTensor(st.tensor(k, cal));
+    EXPECT_FALSE(b.rejected) << b.rejected->message;
+    if (b.no_estimate && b.no_estimate->find("uncompensated") == 0) ++uncompensated;
+    if (b.publish) published.push_back(*b.publish);
+  }
+  EXPECT_EQ(uncompensated, manoeuvre);
+  ASSERT_TRUE(loc.background());
+  EXPECT_EQ(loc.background()->samples, manoeuvre);
+
+  // 10 Hz, one estimate a second while the target is within the 150 m gate.
+  ASSERT_GE(published.size(), 10u);
+  for (std::size_t i = 1; i < published.size(); ++i)
+    EXPECT_GE(published[i].last_timestamp_ns - published[i - 1].last_timestamp_ns, 1'000'000'000);
+  std::size_t refined_near = 0;
+  for (const auto& e : published) {
+    const auto& s = st.samples[e.last_sequence];  // sequence = global sample index
+    ASSERT_EQ(s.sample.sequence, e.last_sequence);
+    const double range = (s.truth.centroid_world - s.truth.targets[0].position).norm();
+    EXPECT_EQ(e.calibration_version, 1u);
+    EXPECT_EQ(e.target_id, published.front().target_id);  // one pass, one target
+    if (e.kind == "refined" && range <= 60.0) {
+      ++refined_near;
+      EXPECT_LT((e.dipole.position - s.truth.targets[0].position).norm() / range, 0.005);
+      EXPECT_GT(e.quality, 0.7);
+      EXPECT_GT(e.position_covariance.trace(), 0.0);
+      EXPECT_LE(e.first_sequence, e.last_sequence);
+      EXPECT_EQ(e.last_sequence - e.first_sequence + 1, settings().localiser.refinement.window);
+    }
+  }
+  EXPECT_GE(refined_near, 8u);
+}
+
+TEST(LocalisationComponent, RefusesOtherArraysStaleCalibrationsAndBadInput) {
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  auto rej = loc.offerCalibration(st.calibration, st.scenario.array_id + 1);
+  ASSERT_TRUE(rej);
+  EXPECT_EQ(rej->reason, "calibration_other_array");
+  ASSERT_FALSE(loc.offerCalibration(st.calibration, st.scenario.array_id));
+  rej = loc.offerCalibration(st.calibration, st.scenario.array_id);
+  ASSERT_TRUE(rej);
+  EXPECT_EQ(rej->reason, "calibration_not_newer");
+
+  TensorInput t = st.tensor(500, &st.calibration);
+  t.array_id += 1;
+  auto step = loc.offerTensor(t);
+  ASSERT_TRUE(step.rejected);
+  EXPECT_EQ(step.rejected->reason, "tensor_other_array");
+  t = st.tensor(500, &st.calibration);
+  t.compensated(0, 0) = std::nan("");
+  step = loc.offerTensor(t);
+  ASSERT_TRUE(step.rejected);
+  EXPECT_EQ(step.rejected->reason, "tensor_not_finite");
+  NavigationInput n = st.navigation(500);
+  n.pose.attitude.coeffs() *= 2.0;
+  step = loc.offerNavigation(n);
+  ASSERT_TRUE(step.rejected);
+  EXPECT_EQ(step.rejected->reason, "navigation_invalid");
+
+  // A compensated pass sample without any quiet sample seen: no estimate, and why.
+  loc.offerNavigation(st.navigation(500));
+  step = loc.offerTensor(st.tensor(500, &st.calibration));
+  ASSERT_TRUE(step.no_estimate);
+  EXPECT_NE(step.no_estimate->find("no background"), std::string::npos) << *step.no_estimate;
+}
+
+}  // namespace
+}  // namespace magtensor
