@@ -22,6 +22,9 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> makeIpopt(double tol, bool quadratic) {
   opt->SetNumericValue("tol", tol);
   opt->SetNumericValue("acceptable_tol", std::max(1e-9, 100 * tol));
   opt->SetIntegerValue("max_iter", 500);
+  // MUMPS' default workspace estimate (+1000 %) costs more in allocation than these small
+  // systems take to factor; it grows the workspace itself if it runs short.
+  opt->SetIntegerValue("mumps_mem_percent", 5);
   if (quadratic) {
     opt->SetStringValue("jac_c_constant", "yes");
     opt->SetStringValue("jac_d_constant", "yes");
@@ -136,15 +139,17 @@ class ReducedLeastSquares : public Ipopt::TNLP {
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number,
+                         const Number*, Index m, const Number*, const Number* lambda, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+    lambda_ = Eigen::Map<const Eigen::VectorXd>(lambda, m);
   }
   const Eigen::VectorXd& solution() const { return x_; }
+  const Eigen::VectorXd& multipliers() const { return lambda_; }  // > 0 upper, < 0 lower bound
 
  private:
   Eigen::MatrixXd C_;
-  Eigen::VectorXd b_, g_lo_, g_hi_, start_, x_;
+  Eigen::VectorXd b_, g_lo_, g_hi_, start_, x_, lambda_;
 };
 
 }  // namespace
@@ -175,6 +180,10 @@ BoundedSolution solveBoundedLeastSquares(const RankAnalysis& a, const EfBounds& 
   Ipopt::SmartPtr<detail::ReducedLeastSquares> nlp =
       new detail::ReducedLeastSquares(C, z0, g_lo, g_hi, start);
   auto app = detail::makeIpopt(1e-12, true);
+  if (start.size() > 0 && start == z0) {  // warm start at the optimum: a small barrier suffices
+    app->Options()->SetStringValue("mu_strategy", "monotone");
+    app->Options()->SetNumericValue("mu_init", 1e-6);
+  }
   if (app->Initialize() != Ipopt::Solve_Succeeded)
     throw IdentificationError("Ipopt failed to initialise");
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
@@ -185,40 +194,70 @@ BoundedSolution solveBoundedLeastSquares(const RankAnalysis& a, const EfBounds& 
     throw IdentificationError("Ipopt did not solve the bounded least-squares problem: " + out.status);
   Eigen::VectorXd z = nlp->solution();
 
-  // Active-set polish: min ‖z − z0‖² subject to C_A z = bound_A.
+  // Active-set polish: min ‖z − z0‖² subject to C_A z = bound_A. Ipopt's iterate names the
+  // candidates (within 1e-3 of the width from a bound; complementarity alone is no guide here,
+  // the multipliers of weakly determined directions are tiny); a few primal active-set steps
+  // then drop constraints whose multiplier has the wrong sign and add violated ones.
   const Eigen::VectorXd g = C * z;
   std::vector<Eigen::Index> active;
-  std::vector<double> target, side;
+  std::vector<double> side;  // +1 lower bound, −1 upper bound
   for (Eigen::Index i = 0; i < C.rows(); ++i) {
-    if (g[i] - g_lo[i] <= 1e-7 * width[i]) {
+    if (g[i] - g_lo[i] <= 1e-3 * width[i]) {
       active.push_back(i);
-      target.push_back(g_lo[i]);
       side.push_back(1.0);
-    } else if (g_hi[i] - g[i] <= 1e-7 * width[i]) {
+    } else if (g_hi[i] - g[i] <= 1e-3 * width[i]) {
       active.push_back(i);
-      target.push_back(g_hi[i]);
       side.push_back(-1.0);
     }
   }
-  Eigen::VectorXd polished = z0;
-  bool ok = true;
-  if (!active.empty()) {
+  for (int step = 0; step < 2 * kEfParameterCount; ++step) {
+    Eigen::VectorXd candidate = z0;
+    Eigen::VectorXd lambda;
     const auto na = static_cast<Eigen::Index>(active.size());
-    Eigen::MatrixXd CA(na, n);
-    Eigen::VectorXd tA(na);
-    for (Eigen::Index k = 0; k < na; ++k) {
-      CA.row(k) = C.row(active[static_cast<std::size_t>(k)]);
-      tA[k] = target[static_cast<std::size_t>(k)];
+    if (na > 0) {
+      Eigen::MatrixXd CA(na, n);
+      Eigen::VectorXd tA(na);
+      for (Eigen::Index k = 0; k < na; ++k) {
+        const Eigen::Index i = active[static_cast<std::size_t>(k)];
+        CA.row(k) = C.row(i);
+        tA[k] = side[static_cast<std::size_t>(k)] > 0 ? g_lo[i] : g_hi[i];
+      }
+      candidate = z0 + CA.completeOrthogonalDecomposition().solve(tA - CA * z0);  // projection
+      lambda = CA.transpose().completeOrthogonalDecomposition().solve(candidate - z0);
     }
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(CA);
-    polished = z0 + cod.solve(tA - CA * z0);  // projection of z0 onto the active faces
-    const Eigen::VectorXd lambda = CA.transpose().completeOrthogonalDecomposition().solve(polished - z0);
-    for (Eigen::Index k = 0; k < na; ++k)
-      if (side[static_cast<std::size_t>(k)] * lambda[k] < -1e-9 * lambda.norm()) ok = false;
-  }
-  if (ok && feasible(polished, -1e-9)) {
-    z = polished;
-    out.polished = true;
+    // Wrong-sign multiplier: that constraint pulls instead of pushing; release it.
+    Eigen::Index worst = -1;
+    double worst_value = -1e-9 * (lambda.size() ? lambda.norm() : 0.0);
+    for (Eigen::Index k = 0; k < na; ++k) {
+      const double v = side[static_cast<std::size_t>(k)] * lambda[k];
+      if (v < worst_value) {
+        worst_value = v;
+        worst = k;
+      }
+    }
+    if (worst >= 0) {
+      active.erase(active.begin() + worst);
+      side.erase(side.begin() + worst);
+      continue;
+    }
+    // Violated constraint: add the worst one.
+    const Eigen::VectorXd gc = C * candidate;
+    Eigen::Index violated = -1;
+    double violation = 1e-9;
+    for (Eigen::Index i = 0; i < C.rows(); ++i) {
+      const double v = std::max(g_lo[i] - gc[i], gc[i] - g_hi[i]) / width[i];
+      if (v > violation) {
+        violation = v;
+        violated = i;
+      }
+    }
+    if (violated < 0) {
+      z = candidate;
+      out.polished = true;
+      break;
+    }
+    active.push_back(violated);
+    side.push_back(gc[violated] < g_lo[violated] ? 1.0 : -1.0);
   }
   out.theta = theta_of_z * z;
   for (int i = 0; i < kEfParameterCount; ++i) {

@@ -27,6 +27,15 @@ double LinearProblem::residualRms(const EfVector& theta) const {
   return std::sqrt((J * theta - y).squaredNorm() / static_cast<double>(rows()));
 }
 
+LinearProblem LinearProblem::compressed() const {
+  if (rows() <= J.cols()) return *this;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J);  // column-wise backward stable
+  LinearProblem c;
+  c.J = qr.matrixQR().topRows(J.cols()).triangularView<Eigen::Upper>();
+  c.y = (qr.householderQ().adjoint() * y).head(J.cols());
+  return c;
+}
+
 RankAnalysis analyseRank(const LinearProblem& p, double tol) {
   const Eigen::Index m = p.rows();
   const Eigen::Index n = p.J.cols();

@@ -7,6 +7,7 @@
 // target. Rows are weighted by 1/σ of their block, with σ estimated from the block's RMS residual
 // after an unweighted first pass (variance-component estimation, one iteration), floored at 1e-9
 // of the block's RMS right-hand side so noise-free data stays finite.
+#include <cmath>
 #include <cstdio>
 
 #include "../methods.hpp"
@@ -26,7 +27,8 @@ Calibration joint(const IdentificationInput& in) {
 
   const LinearProblem manoeuvre = uniformFieldRows(in.geometry, in.manoeuvre);
   const LinearProblem window = seedConstraintRows(in.geometry, in.target_window);
-  LinearProblem first = manoeuvre;
+  const LinearProblem manoeuvre_r = manoeuvre.compressed();  // 36 rows, same normal equations
+  LinearProblem first = manoeuvre_r;
   first.append(window);
   const EfVector theta1 = analyseRank(first).minimumNorm();
   auto rms = [](const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); };
@@ -35,18 +37,18 @@ Calibration joint(const IdentificationInput& in) {
   const double sigma_w = std::max(window.residualRms(theta1), floor);
   const double window_weight = sigma_m / sigma_w;  // manoeuvre rows keep weight 1
 
-  LinearProblem problem = manoeuvre;
+  LinearProblem problem = manoeuvre_r;
   problem.append(window, window_weight);
   const RankAnalysis analysis = analyseRank(problem);
   const BoundedSolution sol = solveBoundedLeastSquares(analysis, bounds);
 
-  LinearProblem unweighted = manoeuvre;
-  unweighted.append(window);
   Calibration cal;
   cal.kind = CalibrationKind::Linearised;
   cal.ef = EfParameters::fromVector(sol.theta);
   fillRank(cal, analysis);
-  cal.residual_rms = unweighted.residualRms(sol.theta);
+  const double ssq = std::pow(manoeuvre.residualRms(sol.theta), 2) * static_cast<double>(manoeuvre.rows()) +
+                     std::pow(window.residualRms(sol.theta), 2) * static_cast<double>(window.rows());
+  cal.residual_rms = std::sqrt(ssq / static_cast<double>(manoeuvre.rows() + window.rows()));  // unweighted
   cal.samples_used = in.manoeuvre.size() + in.target_window.size();
   char weights[200];
   std::snprintf(weights, sizeof weights,

@@ -20,6 +20,10 @@ struct LinearProblem {
   // Stacks `other` below this problem, its rows multiplied by `weight`.
   void append(const LinearProblem& other, double weight = 1.0);
   double residualRms(const EfVector& theta) const;
+  // The triangular factor of the rows' QR (R, Qᵀy): at most 36 rows with the same normal
+  // equations JᵀJ, Jᵀy, hence the same least-squares solutions, column norms and singular
+  // values (residuals differ by a constant). Used to stack a large block cheaply.
+  LinearProblem compressed() const;
 };
 
 // §5 eq. (28)-(31): 4 rows per target-window sample (3 antisymmetric differences, the trace):

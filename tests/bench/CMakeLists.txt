@@ -1,0 +1,11 @@
+# Google Benchmark targets (speed goals are benchmarks, never timed unit tests).
+# magtensor-bench-identification: every identification method on the reference data (issue 3).
+if(TARGET magtensor_evaluation)
+  add_executable(magtensor-bench-identification bench_identification.cpp)
+  target_link_libraries(magtensor-bench-identification PRIVATE magtensor_evaluation benchmark::benchmark)
+  target_compile_definitions(magtensor-bench-identification PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+  # Smoke run only (does it start and finish); the timings themselves are read by people.
+  add_test(NAME bench.identification_smoke
+    COMMAND magtensor-bench-identification --benchmark_min_time=0.01)
+  set_tests_properties(bench.identification_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()
