@@ -119,3 +119,28 @@ TEST_F(Degenerate, AttitudesMustMatchTheManoeuvre) {
 
 }  // namespace
 }  // namespace magtensor::test
+
+namespace magtensor::test {
+namespace {
+
+// Heading changes only: B'_1 sweeps a plane (an ellipse), so E cannot be separated from F along
+// the normal: uniform-field reports rank 27 and pins the rest; sensor-level cannot fit its
+// ellipsoids and says so.
+TEST(PartialExcitation, HeadingOnlyManoeuvre) {
+  Random rng(88);
+  const Array array(rightAngle(1.0), rng, paperRanges());
+  IdentificationInput in = manoeuvreInput(array, rng, 60, 0.0);
+  const Calibration cal = identify("uniform-field", in);
+  EXPECT_EQ(cal.rank, 27);
+  EXPECT_EQ(cal.undetermined.size(), 9u);
+  EXPECT_NE(cal.pinning.find("minimum norm"), std::string::npos);
+  try {
+    identify("sensor-level", in);
+    FAIL() << "sensor-level accepted a heading-only manoeuvre";
+  } catch (const IdentificationError& e) {
+    EXPECT_NE(std::string(e.what()).find("vary heading, pitch and roll"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace magtensor::test

@@ -34,7 +34,9 @@ Calibration referenceMagnetometer(const IdentificationInput& in) {
       if (sv[k] > kRankRelativeTolerance * sv[0]) ++r;
     if (r < 4)
       throw IdentificationError(method + ": sensor " + std::to_string(i + 1) +
-                                " readings span rank " + std::to_string(r) + " of 4 (single attitude?)");
+                                " readings and 1 span rank " + std::to_string(r) + " of 4 (" +
+                                (r <= 1 ? "a single attitude" : "the field stays in a plane: rotation about one axis only") +
+                                "); vary heading, pitch and roll");
     cal.rank += 3 * r;
     const Eigen::MatrixXd W = scale.asDiagonal() * qr.solve(Y);  // X [Pᵀ; qᵀ] = Y
     const Mat3 P = W.topRows(3).transpose();

@@ -65,8 +65,10 @@ SensorCorrection vectorFit(const std::vector<Vec3>& readings, const std::vector<
   }
   const int r = designRank(X);
   if (r < 4)
-    throw IdentificationError(what + ": the field directions of the manoeuvre span rank " +
-                              std::to_string(r) + " of 4 (single attitude?)");
+    throw IdentificationError(what + ": the manoeuvre's field vectors and 1 span rank " +
+                              std::to_string(r) + " of 4 (" +
+                              (r <= 1 ? "a single attitude" : "the field stays in a plane: rotation about one axis only") +
+                              "); vary heading, pitch and roll");
   const Eigen::MatrixXd W = X.colPivHouseholderQr().solve(Y);  // X [Mᵀ; cᵀ] = Y
   const Mat3 M = W.topRows(3).transpose();
   SensorCorrection c;
