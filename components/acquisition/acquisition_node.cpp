@@ -1,5 +1,7 @@
 #include "acquisition_node.hpp"
 
+#include <fstream>
+
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -17,7 +19,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   dds::CommandLine cli("magtensor-acquisition",
                        "Publishes raw array samples, navigation and truth from a scenario simulation,\n"
                        "a CSV replay or a line-oriented text stream (components/acquisition/FORMAT.md).");
-  std::optional<std::string> source, scenario, csv, stream, pace, wait_readers, exit_at_end, truth;
+  std::optional<std::string> source, scenario, csv, stream, pace, wait_readers, exit_at_end, truth, record;
   cli.add("--source", "KIND", "scenario, csv or stream", [&](const std::string& v) { source = v; });
   cli.add("--scenario", "FILE", "scenario XML (source=scenario)", [&](const std::string& v) { scenario = v; });
   cli.add("--csv", "FILE", "recorded CSV to replay (source=csv)", [&](const std::string& v) { csv = v; });
@@ -30,6 +32,8 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
           [&](const std::string& v) { exit_at_end = v; });
   cli.add("--truth", "BOOL", "publish the truth topic when simulating (true/false)",
           [&](const std::string& v) { truth = v; });
+  cli.add("--record", "FILE", "also write every published sample to FILE (CSV, FORMAT.md)",
+          [&](const std::string& v) { record = v; });
   if (!cli.parse(argc, argv)) return std::nullopt;
 
   dds::XmlConfig xml(cli.config_file, "acquisition");
@@ -42,6 +46,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   if (auto v = xml.attr(s, "scenario")) c.scenario_file = c.common.resolvePath(*v);
   if (auto v = xml.attr(s, "file")) c.csv_file = c.common.resolvePath(*v);
   if (auto v = xml.attr(s, "stream")) c.stream = *v;
+  if (const auto* rec = xml.child(a, "record", false)) c.record_file = c.common.resolvePath(xml.requireAttr(rec, "file"));
   const std::string pace_text = xml.attr(s, "pace").value_or("real-time");
   c.tag_from_evaluation_plan = xml.boolean(s, "tag_from_evaluation_plan", true);
   if (const auto* p = xml.child(a, "publish", false)) {
@@ -70,6 +75,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   if (wait_readers) c.wait_for_readers = static_cast<int>(dds::parseNumber(*wait_readers, "--wait-readers"));
   if (exit_at_end) c.exit_at_end = boolArg("--exit-at-end", *exit_at_end);
   if (truth) c.publish_truth = boolArg("--truth", *truth);
+  if (record) c.record_file = *record;
   if (c.source != "scenario" && c.source != "csv" && c.source != "stream")
     throw dds::ConfigError("source kind must be scenario, csv or stream, not '" + c.source + "'");
   if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
@@ -147,7 +153,14 @@ int AcquisitionNode::run() {
   }
   I.status.setState(dds::ComponentState::Running, source->describe());
 
-  Pacer pacer(c.real_time);
+  std::ofstream record;
+  if (!c.record_file.empty()) {
+    record.open(c.record_file);
+    if (!record) throw std::runtime_error("cannot write record file '" + c.record_file + "'");
+    record << "# recorded by " << c.common.name << " from " << source->describe() << "\n" << sampleCsvHeader() << "\n";
+  }
+  // A live stream brings its own pace; only the simulator and replays are paced.
+  Pacer pacer(c.real_time && c.source != "stream");
   std::uint64_t published = 0;
   bool ended = false;
   while (!dds::Shutdown::requested()) {
@@ -176,11 +189,16 @@ int AcquisitionNode::run() {
       continue;
     }
     I.counters.published();
+    if (record.is_open()) record << formatSampleLine(s) << "\n";
     // Flow control when running fast: never overwrite samples a reliable reader has not
     // acknowledged (KEEP_LAST history).
     if (++published % static_cast<std::uint64_t>(c.flow_window) == 0) I.waitAcks(5000ms);
   }
   I.waitAcks(std::chrono::milliseconds(c.drain_ms));
+  if (record.is_open()) {
+    record.close();
+    dds::infoLog("recorded").kv("file", c.record_file);
+  }
   const auto snap = I.counters.snapshot();
   dds::infoLog(ended ? "source_exhausted" : "source_stopped")
       .kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());

@@ -24,6 +24,7 @@ struct AcquisitionConfig {
   int flow_window = 50;              // samples between waits for reader acknowledgments
   bool exit_at_end = true;
   int drain_ms = 5000;               // at the end, wait this long for acknowledgments
+  std::string record_file;           // also write every published sample here (text format)
 };
 
 // Reads --config and the overrides; nullopt when --help was printed.

@@ -1,0 +1,98 @@
+#include "recorder.hpp"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+namespace magtensor {
+
+void Recorder::addTensor(const RecordedTensor& t) { tensors_.push_back(t); }
+
+void Recorder::addCalibration(const Calibration& c, const std::string& identifier) {
+  calibrations_[c.version] = RecordedCalibration{c, identifier};
+}
+
+std::size_t Recorder::distinctSequences(std::uint64_t min_version) const {
+  std::set<std::uint64_t> s;
+  for (const auto& t : tensors_)
+    if (min_version == 0 || (t.valid && t.version >= min_version)) s.insert(t.sequence);
+  return s.size();
+}
+
+SequenceReport Recorder::sequences(std::size_t expected) const {
+  SequenceReport r;
+  std::set<std::uint64_t> s;
+  for (const auto& t : tensors_)
+    if (!s.insert(t.sequence).second) ++r.duplicates;
+  r.distinct = s.size();
+  for (std::size_t i = 0; i < expected; ++i)
+    if (!s.count(i)) ++r.missing;
+  return r;
+}
+
+std::map<std::uint64_t, std::size_t> Recorder::versions() const {
+  std::map<std::uint64_t, std::size_t> v;
+  for (const auto& t : tensors_) ++v[t.valid ? t.version : 0];
+  return v;
+}
+
+VerifyReport Recorder::verify(const Scenario& scenario, const std::vector<SimulatedSample>& samples) const {
+  VerifyReport r;
+  const Tetrahedron geometry(scenario.nominalPositions());
+  for (const auto& t : tensors_) {
+    if (t.sequence >= samples.size()) continue;
+    const auto& raw = samples[t.sequence].sample.raw;
+    r.max_abs_diff_raw = std::max(r.max_abs_diff_raw, (t.raw - geometry.gradient(raw)).cwiseAbs().maxCoeff());
+    if (!t.valid) continue;
+    auto it = calibrations_.find(t.version);
+    if (it == calibrations_.end()) {
+      ++r.unverifiable;
+      continue;
+    }
+    const Mat3 offline = compensatedTensor(it->second.calibration, geometry, raw);
+    r.max_abs_diff_compensated = std::max(r.max_abs_diff_compensated, (t.compensated - offline).cwiseAbs().maxCoeff());
+    ++r.checked;
+  }
+  return r;
+}
+
+CompensationScore Recorder::score(const Scenario& scenario, const std::vector<SimulatedSample>& samples,
+                                  std::uint64_t version, std::size_t& scored) const {
+  const auto& range = scenario.evaluation.score;
+  const std::size_t first = scenario.globalIndex(range.segment, range.first);
+  std::map<std::uint64_t, const RecordedTensor*> by_seq;
+  for (const auto& t : tensors_)
+    if (t.valid && t.version == version) by_seq[t.sequence] = &t;
+  std::vector<Mat3> before, after, reference;
+  for (std::size_t i = first; i < first + range.count && i < samples.size(); ++i) {
+    auto it = by_seq.find(i);
+    if (it == by_seq.end()) continue;
+    before.push_back(it->second->raw);
+    after.push_back(it->second->compensated);
+    reference.push_back(samples[i].truth.gradient_ideal);  // §2, §7: score against G_ideal
+  }
+  scored = before.size();
+  if (before.empty()) return {};
+  return scoreCompensation(before, after, reference);
+}
+
+std::string Recorder::csvHeader() {
+  std::string h = "sequence,source_timestamp_ns,valid,calibration_version,calibration_method";
+  for (const char* p : {"raw", "comp"})
+    for (int j = 1; j <= 3; ++j)
+      for (int k = 1; k <= 3; ++k) h += "," + std::string(p) + "_g" + std::to_string(j) + std::to_string(k);
+  return h + ",field_x,field_y,field_z";
+}
+
+std::string Recorder::csvLine(const RecordedTensor& t) {
+  std::ostringstream o;
+  o.precision(17);
+  o << t.sequence << ',' << t.source_timestamp_ns << ',' << (t.valid ? 1 : 0) << ',' << t.version << ',' << t.method;
+  for (const Mat3* m : {&t.raw, &t.compensated})
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) o << ',' << (*m)(j, k);
+  o << ',' << t.field.x() << ',' << t.field.y() << ',' << t.field.z();
+  return o.str();
+}
+
+}  // namespace magtensor

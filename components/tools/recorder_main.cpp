@@ -1,0 +1,199 @@
+// magtensor-recorder: records the tensors (and calibrations) that cross DDS, waits until the
+// expected sequences are complete, and prints one JSON summary: sequence completeness,
+// versions, the calibrations received, the offline recomputation (scenario simulated again,
+// compensatedTensor() with the received calibration) and the §7 score of the DDS tensors.
+// Exit code 0 when the expectation was met, 3 on timeout.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include "calibrationPubSubTypes.h"
+#include "magtensor/dds/config.hpp"
+#include "magtensor/dds/convert.hpp"
+#include "magtensor/dds/log.hpp"
+#include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/process.hpp"
+#include "magtensor/dds/shutdown.hpp"
+#include "magtensor/dds/status.hpp"
+#include "magtensor/evaluation/evaluation.hpp"
+#include "magtensor/scenario/scenario_xml.hpp"
+#include "recorder.hpp"
+#include "tensorPubSubTypes.h"
+
+namespace magtensor {
+using namespace std::chrono_literals;
+namespace m = magtensor::msg;
+
+namespace {
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string str(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o + "\"";
+}
+std::string scoreJson(const CompensationScore& s, std::size_t samples) {
+  std::ostringstream o;
+  o << "{\"samples\":" << samples << ",\"rms_before_nT_per_m\":" << num(s.before.total)
+    << ",\"rms_after_nT_per_m\":" << num(s.after.total) << ",\"residual_percent\":" << num(s.residual_percent)
+    << ",\"compensated_eq32_percent\":" << num(s.compensated_eq32_percent) << "}";
+  return o.str();
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  dds::CommandLine cli("magtensor-recorder",
+                       "Records tensors and calibrations from DDS; verifies them against the offline\n"
+                       "computation of a scenario and scores them (METHOD §7). Prints a JSON summary.");
+  std::optional<std::string> scenario_file, out_file;
+  std::optional<double> expect, min_version, timeout_ms;
+  cli.add("--scenario", "FILE", "scenario the samples were simulated from (verify and score)",
+          [&](const std::string& v) { scenario_file = v; });
+  cli.add("--expect", "N", "distinct tensor sequences to wait for (default: the scenario's samples)",
+          [&](const std::string& v) { expect = dds::parseNumber(v, "--expect"); });
+  cli.add("--min-version", "V", "count only tensors compensated with calibration version >= V",
+          [&](const std::string& v) { min_version = dds::parseNumber(v, "--min-version"); });
+  cli.add("--timeout-ms", "T", "give up after T ms (default 60000)",
+          [&](const std::string& v) { timeout_ms = dds::parseNumber(v, "--timeout-ms"); });
+  cli.add("--out", "FILE", "write the recorded tensors as CSV", [&](const std::string& v) { out_file = v; });
+  if (!cli.parse(argc, argv)) return 0;
+  dds::XmlConfig xml(cli.config_file, "recorder");
+  auto common = xml.common();
+  cli.applyCommon(common);
+  dds::setLogComponent(common.name);
+  dds::setLogLevel(dds::parseLogLevel(common.log_level));
+
+  std::optional<Scenario> scenario;
+  std::vector<SimulatedSample> samples;
+  if (scenario_file) {
+    scenario = loadScenarioFile(*scenario_file);
+    samples = Simulator(*scenario).run();
+  }
+  const std::size_t expected = expect ? static_cast<std::size_t>(*expect) : samples.size();
+  const std::uint64_t minv = min_version ? static_cast<std::uint64_t>(*min_version) : 0;
+
+  Recorder rec;
+  std::mutex mutex;
+  dds::loadQosProfiles(common.qos_file);
+  dds::Counters counters;
+  bool met = false;
+  {
+    dds::Participant participant(common.domain, common.participant_profile, common.name);
+    dds::StatusReporter status(participant, common, counters);
+    dds::Subscriber<m::Calibration, m::CalibrationPubSubType> cal_reader(
+        participant, common.topic("calibration").name, common.topic("calibration").profile,
+        [&](const m::Calibration& c, const auto&) {
+          std::lock_guard<std::mutex> l(mutex);
+          rec.addCalibration(dds::fromMsg(c), c.identifier().to_string());
+        });
+    dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader(
+        participant, common.topic("tensor").name, common.topic("tensor").profile,
+        [&](const m::TensorSample& t, const auto&) {
+          RecordedTensor r;
+          r.sequence = t.sequence_number();
+          r.source_timestamp_ns = t.source_timestamp_ns();
+          r.raw = dds::fromMsg(t.raw_gradient());
+          r.valid = t.compensated_valid();
+          r.compensated = dds::fromMsg(t.compensated_gradient());
+          r.field = dds::fromMsg(t.calibrated_field());
+          r.version = t.calibration_version();
+          r.method = t.calibration_method().to_string();
+          counters.received();
+          std::lock_guard<std::mutex> l(mutex);
+          rec.addTensor(r);
+        });
+    status.setState(dds::ComponentState::Running, "recording");
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(
+                                                              static_cast<long>(timeout_ms.value_or(60000)));
+    bool matched_logged = false;
+    while (!dds::Shutdown::waitFor(20ms)) {
+      status.tick();
+      if (!matched_logged && tensor_reader.matched() > 0) {
+        dds::infoLog("tensor_writer_matched").kv("writers", tensor_reader.matched());
+        matched_logged = true;
+      }
+      {
+        std::lock_guard<std::mutex> l(mutex);
+        if (expected > 0 && rec.distinctSequences(minv) >= expected) {
+          met = true;
+          break;
+        }
+      }
+      if (std::chrono::steady_clock::now() > until) {
+        dds::warnLog("recorder_timeout").kv("expected", expected).kv("distinct", rec.distinctSequences(minv));
+        break;
+      }
+    }
+    status.setState(dds::ComponentState::Stopping, met ? "expectation met" : "stopped");
+  }
+
+  std::lock_guard<std::mutex> l(mutex);
+  if (out_file) {
+    std::ofstream out(*out_file);
+    out << Recorder::csvHeader() << "\n";
+    for (const auto& t : rec.tensors()) out << Recorder::csvLine(t) << "\n";
+    if (!out) throw std::runtime_error("cannot write '" + *out_file + "'");
+  }
+  const auto seq = rec.sequences(expected);
+  std::ostringstream js;
+  js << "{\"met\":" << (met ? "true" : "false") << ",\"tensors\":" << rec.tensors().size()
+     << ",\"expected\":" << expected << ",\"distinct_sequences\":" << seq.distinct << ",\"missing\":" << seq.missing
+     << ",\"duplicates\":" << seq.duplicates << ",\"counted_with_min_version\":" << rec.distinctSequences(minv)
+     << ",\"versions\":{";
+  bool first = true;
+  for (const auto& [v, n] : rec.versions()) {
+    js << (first ? "" : ",") << "\"" << v << "\":" << n;
+    first = false;
+  }
+  js << "},\"calibrations\":[";
+  first = true;
+  for (const auto& [v, rc] : rec.calibrations()) {
+    const auto& c = rc.calibration;
+    js << (first ? "" : ",") << "{\"version\":" << v << ",\"method\":" << str(c.method)
+       << ",\"identifier\":" << str(rc.identifier) << ",\"kind\":" << str(toString(c.kind)) << ",\"rank\":" << c.rank
+       << ",\"parameter_count\":" << c.parameter_count << ",\"undetermined\":" << c.undetermined.size()
+       << ",\"pinning\":" << str(c.pinning) << ",\"residual_rms\":" << num(c.residual_rms)
+       << ",\"samples_used\":" << c.samples_used << ",\"solver_status\":" << str(c.solver_status)
+       << ",\"iterations\":" << c.iterations << ",\"wall_ms\":" << num(c.wall_ms) << "}";
+    first = false;
+  }
+  js << "]";
+  if (scenario) {
+    const auto vr = rec.verify(*scenario, samples);
+    js << ",\"verify\":{\"checked\":" << vr.checked << ",\"unverifiable\":" << vr.unverifiable
+       << ",\"max_abs_diff_compensated_nT_per_m\":" << num(vr.max_abs_diff_compensated)
+       << ",\"max_abs_diff_raw_nT_per_m\":" << num(vr.max_abs_diff_raw) << "}";
+    if (!rec.calibrations().empty()) {
+      const auto& last = rec.calibrations().rbegin()->second.calibration;
+      std::size_t n = 0;
+      const auto s = rec.score(*scenario, samples, last.version, n);
+      js << ",\"score\":{\"version\":" << last.version << ",\"method\":" << str(last.method)
+         << ",\"dds\":" << scoreJson(s, n)
+         << ",\"offline\":" << scoreJson(scoreCalibration(last, *scenario, samples), scenario->evaluation.score.count)
+         << "}";
+    }
+  }
+  if (out_file) js << ",\"out\":" << str(*out_file);
+  js << "}";
+  std::cout << js.str() << std::endl;
+  return met ? 0 : 3;
+}
+
+}  // namespace magtensor
+
+int main(int argc, char** argv) {
+  return magtensor::dds::runProcess("recorder", [&] { return magtensor::run(argc, argv); });
+}

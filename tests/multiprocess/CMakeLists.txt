@@ -1,0 +1,19 @@
+# Multi-process tests: the real processes on loopback, one DDS domain per test so they may run
+# in parallel; the harness waits on conditions with timeouts and cleans up children and
+# Fast DDS shared-memory segments even on failure (mp_harness.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(mp_cases
+  sequences_and_offline_equality 110
+  late_compensator 111
+  identifier_takeover 112
+  replay_and_stream 113
+  cli_and_config_errors 114)
+set(mp_programs magtensor-acquisition magtensor-compensation magtensor-identification magtensor-recorder)
+while(mp_cases)
+  list(POP_FRONT mp_cases name domain)
+  add_test(NAME multiprocess.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_harness.py ${name}
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain ${domain}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(multiprocess.${name} PROPERTIES TIMEOUT 180 LABELS multiprocess)
+endwhile()

@@ -1,0 +1,416 @@
+#!/usr/bin/env python3
+"""Multi-process tests of the magtensor DDS suite, run by ctest (one case per test).
+
+Each case starts the real processes (build/bin/magtensor-*) on loopback in its own DDS domain,
+waits on conditions (log lines, exit codes, the recorder's JSON) with timeouts, and always
+cleans up: children are stopped (SIGTERM, then SIGKILL), reaped, and Fast DDS shared-memory
+segments left behind by this test are reported as a failure and removed.
+
+usage: mp_harness.py CASE --bin DIR --source DIR --domain N --work DIR
+"""
+import argparse
+import fcntl
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+SHM = "/dev/shm"
+
+
+class TestFailure(Exception):
+    pass
+
+
+def check(cond, message):
+    if not cond:
+        raise TestFailure(message)
+
+
+class Proc:
+    def __init__(self, name, args, workdir):
+        self.name = name
+        self.args = args
+        self.lines = []
+        self.cond = threading.Condition()
+        self.log_path = os.path.join(workdir, name + ".log")
+        self.log = open(self.log_path, "w")
+        self.p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.stdout = ""
+        self.t_err = threading.Thread(target=self._pump_err, daemon=True)
+        self.t_out = threading.Thread(target=self._pump_out, daemon=True)
+        self.t_err.start()
+        self.t_out.start()
+
+    def _pump_err(self):
+        for line in self.p.stderr:
+            with self.cond:
+                self.lines.append(line.rstrip("\n"))
+                self.log.write(line)
+                self.log.flush()
+                self.cond.notify_all()
+
+    def _pump_out(self):
+        self.stdout = self.p.stdout.read()
+
+    def wait_log(self, pattern, timeout, start=0):
+        """Waits for a stderr line matching pattern; returns (match, index)."""
+        rx = re.compile(pattern)
+        deadline = time.monotonic() + timeout
+        i = start
+        with self.cond:
+            while True:
+                while i < len(self.lines):
+                    m = rx.search(self.lines[i])
+                    if m:
+                        return m, i
+                    i += 1
+                if self.p.poll() is not None and i >= len(self.lines):
+                    # give the pump a moment to deliver the last lines
+                    self.cond.wait(0.2)
+                    if i >= len(self.lines):
+                        raise TestFailure(f"{self.name} exited ({self.p.returncode}) before logging /{pattern}/; "
+                                          f"log: {self.log_path}")
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TestFailure(f"{self.name}: no log line /{pattern}/ within {timeout} s; log: {self.log_path}")
+                self.cond.wait(min(left, 0.5))
+
+    def wait_exit(self, timeout):
+        try:
+            rc = self.p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise TestFailure(f"{self.name} did not exit within {timeout} s; log: {self.log_path}")
+        self.t_out.join(5)
+        self.t_err.join(5)
+        return rc
+
+    def stop(self, timeout=10):
+        """SIGTERM and wait: a clean shutdown exits 0."""
+        if self.p.poll() is None:
+            self.p.send_signal(signal.SIGTERM)
+        return self.wait_exit(timeout)
+
+    def json(self):
+        try:
+            return json.loads(self.stdout.strip().splitlines()[-1])
+        except Exception:
+            raise TestFailure(f"{self.name}: no JSON summary on stdout: {self.stdout!r}")
+
+
+def shm_files():
+    try:
+        return {f for f in os.listdir(SHM) if f.startswith("fastrtps_") or f.startswith("sem.fastrtps_")}
+    except FileNotFoundError:
+        return set()
+
+
+def locked(path):
+    try:
+        with open(path, "ab") as fd:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return False
+    except OSError:
+        return True
+
+
+def zombie_shm(before):
+    """Fast DDS segments and ports created since `before` whose lock nobody holds."""
+    out = []
+    for f in sorted(shm_files() - before):
+        if f.endswith("_el") and not locked(os.path.join(SHM, f)):
+            base = f[:-3]
+            out += [base, f]
+            if base.startswith("fastrtps_port"):
+                out.append("sem." + base + "_mutex")
+    return out
+
+
+def zombie_children():
+    me = str(os.getpid())
+    found = []
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                stat = f.read()
+        except OSError:
+            continue
+        fields = stat[stat.rfind(")") + 2:].split()
+        if fields[1] == me and fields[0] == "Z":
+            found.append(pid)
+    return found
+
+
+class Session:
+    def __init__(self, opts):
+        self.opts = opts
+        self.procs = []
+        self.bin = opts.bin
+        self.src = opts.source
+        self.cfg = os.path.join(opts.source, "deploy", "config")
+        self.scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
+        self.domain = str(opts.domain)
+        os.makedirs(opts.work, exist_ok=True)
+        self.work = opts.work
+        self.shm_before = shm_files()
+
+    def start(self, name, exe, config, *extra):
+        args = [os.path.join(self.bin, exe), "--config", os.path.join(self.cfg, config),
+                "--domain", self.domain, *extra]
+        p = Proc(name, args, self.work)
+        self.procs.append(p)
+        return p
+
+    def acquisition(self, name, *extra):
+        return self.start(name, "magtensor-acquisition", "acquisition.xml", "--pace", "fast", *extra)
+
+    def recorder(self, name, *extra):
+        r = self.start(name, "magtensor-recorder", "recorder.xml", "--scenario", self.scenario,
+                       "--out", os.path.join(self.work, name + ".csv"), *extra)
+        return r
+
+    def cleanup(self):
+        problems = []
+        for p in self.procs:
+            if p.p.poll() is None:
+                p.p.send_signal(signal.SIGTERM)
+        for p in self.procs:
+            try:
+                p.p.wait(10)
+            except subprocess.TimeoutExpired:
+                problems.append(f"{p.name} ignored SIGTERM; killed")
+                p.p.kill()
+                p.p.wait(5)
+        z = zombie_children()
+        if z:
+            problems.append(f"zombie children: {z}")
+        time.sleep(0.1)
+        leftovers = zombie_shm(self.shm_before)
+        for f in leftovers:
+            try:
+                os.remove(os.path.join(SHM, f))
+            except OSError:
+                pass
+        if leftovers:
+            problems.append(f"shared-memory files left behind (removed now): {leftovers}")
+        return problems
+
+
+# ---------------------------------------------------------------------------------------------
+# Cases
+
+def expect_clean_exit(p, rc):
+    check(rc == 0, f"{p.name} exited with {rc}; log: {p.log_path}")
+
+
+def case_sequences_and_offline_equality(s):
+    """Every raw sample's tensor arrives; tensors equal the offline computation to 1e-9;
+    before any calibration the compensated fields are marked invalid."""
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
+    rec = s.recorder("recorder", "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    comp.wait_log(r"event=state state=running", 20)
+    ident.wait_log(r"event=identifier_ready", 20)
+    acq = s.acquisition("acquisition", "--wait-readers", "2")
+    expect_clean_exit(acq, acq.wait_exit(60))
+    expect_clean_exit(rec, rec.wait_exit(60))
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0 and j["distinct_sequences"] == 650,
+          f"sequences incomplete: {j['distinct_sequences']} of 650, missing {j['missing']}")
+    check(j["duplicates"] == 0, f"{j['duplicates']} duplicate tensors")
+    check(j["versions"].get("0", 0) > 0, "expected invalid tensors before the first calibration (manoeuvre first)")
+    check(j["versions"].get("1", 0) > 0, f"no tensor compensated with version 1: {j['versions']}")
+    v = j["verify"]
+    check(v["checked"] == j["tensors"] - j["versions"].get("0", 0) and v["unverifiable"] == 0,
+          f"not every valid tensor could be recomputed: {v}")
+    check(v["max_abs_diff_compensated_nT_per_m"] <= 1e-9,
+          f"DDS tensors differ from compensatedTensor() offline by {v['max_abs_diff_compensated_nT_per_m']}")
+    check(v["max_abs_diff_raw_nT_per_m"] <= 1e-9, f"raw G' differs by {v['max_abs_diff_raw_nT_per_m']}")
+    cal = j["calibrations"][0]
+    check(cal["method"] == "uniform-field" and cal["rank"] == 36, f"unexpected calibration {cal}")
+    # Invalid tensors carry no made-up compensation.
+    with open(os.path.join(s.work, "recorder.csv")) as f:
+        rows = [l.split(",") for l in f.read().splitlines()[1:]]
+    for r in rows:
+        if r[2] == "0":
+            check(all(float(x) == 0.0 for x in r[14:23]) and r[3] == "0",
+                  f"invalid tensor {r[0]} carries compensated values")
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(ident, ident.stop())
+    print(f"650/650 tensors, {v['checked']} recomputed offline, max |diff| "
+          f"{v['max_abs_diff_compensated_nT_per_m']:.3g} nT/m")
+
+
+def case_late_compensator(s):
+    """A compensator started after the calibration was published receives it (TRANSIENT_LOCAL)."""
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
+    ident.wait_log(r"event=identifier_ready", 20)
+    acq1 = s.acquisition("acquisition-1", "--wait-readers", "1")
+    expect_clean_exit(acq1, acq1.wait_exit(60))
+    ident.wait_log(r"event=calibration_published version=1 ", 30)
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=(\S+)", 20)
+    check(m.group(1) == "1" and m.group(2) == "uniform-field", f"compensator applied {m.group(0)}")
+    rec = s.recorder("recorder", "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    acq2 = s.acquisition("acquisition-2", "--wait-readers", "2")
+    expect_clean_exit(acq2, acq2.wait_exit(60))
+    expect_clean_exit(rec, rec.wait_exit(60))
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
+    check(j["versions"].get("0", 0) == 0, f"late compensator published invalid tensors: {j['versions']}")
+    check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(ident, ident.stop())
+    print(f"late compensator applied version 1 before any sample; versions {j['versions']}")
+
+
+def case_identifier_takeover(s):
+    """An identifier of another method started while the first is stopped takes over
+    without restarting the compensator."""
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    first = s.start("identification-uniform-field", "magtensor-identification", "identification-uniform-field.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    first.wait_log(r"event=identifier_ready", 20)
+    acq1 = s.acquisition("acquisition-1", "--wait-readers", "2")
+    expect_clean_exit(acq1, acq1.wait_exit(60))
+    comp.wait_log(r"event=calibration_applied version=1 method=uniform-field", 30)
+    expect_clean_exit(first, first.stop())
+    second = s.start("identification-sensor-level", "magtensor-identification", "identification-sensor-level.xml")
+    second.wait_log(r"event=identifier_ready", 20)
+    rec = s.recorder("recorder", "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    acq2 = s.acquisition("acquisition-2", "--wait-readers", "2")
+    expect_clean_exit(acq2, acq2.wait_exit(60))
+    m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=sensor-level "
+                         r"kind=\S+ identifier=identification-sensor-level", 30)
+    check(int(m.group(1)) == 2, f"takeover calibration has version {m.group(1)}, expected 2 (above 1 in use)")
+    expect_clean_exit(rec, rec.wait_exit(60))
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
+    check(j["versions"].get("1", 0) > 0 and j["versions"].get("2", 0) > 0,
+          f"expected tensors of version 1 then 2: {j['versions']}")
+    check(any(c["version"] == 2 and c["method"] == "sensor-level" for c in j["calibrations"]),
+          f"no sensor-level calibration version 2 received: {j['calibrations']}")
+    check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
+    check(comp.p.poll() is None, "the compensator was restarted or died")
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(second, second.stop())
+    print(f"sensor-level identifier took over: versions {j['versions']}, compensator pid {comp.p.pid} throughout")
+
+
+def case_replay_and_stream(s):
+    """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; a bad
+    line in the stream is rejected and the good lines around it are kept."""
+    record = os.path.join(s.work, "recorded.csv")
+    acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
+    expect_clean_exit(acq0, acq0.wait_exit(60))
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    rec = s.recorder("recorder-csv", "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    acq1 = s.start("acquisition-csv", "magtensor-acquisition", "acquisition.xml", "--source", "csv",
+                   "--csv", record, "--pace", "fast", "--wait-readers", "1")
+    expect_clean_exit(acq1, acq1.wait_exit(60))
+    expect_clean_exit(rec, rec.wait_exit(60))
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0, f"CSV replay incomplete: {j}")
+    check(j["verify"]["max_abs_diff_raw_nT_per_m"] == 0.0, f"replayed G' differs: {j['verify']}")
+
+    with open(record) as f:
+        lines = [l for l in f.read().splitlines() if l and not l.startswith("#")]
+    server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    server.settimeout(20)
+    port = server.getsockname()[1]
+    rec2 = s.recorder("recorder-stream", "--timeout-ms", "60000")
+    rec2.wait_log(r"event=tensor_writer_matched", 20)
+    acq2 = s.start("acquisition-stream", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
+                   "--stream", f"tcp://127.0.0.1:{port}", "--wait-readers", "1")
+    conn, _ = server.accept()
+    bad_at = 300
+    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:]) + "\n"
+    conn.sendall(payload.encode())
+    conn.close()
+    server.close()
+    expect_clean_exit(acq2, acq2.wait_exit(60))
+    m, _ = acq2.wait_log(r"event=sample_rejected reason=wrong_field_count detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):", 5)
+    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream.
+    check(int(m.group(1)) == bad_at + 1, f"bad line reported as line {m.group(1)}, expected {bad_at + 1}")
+    expect_clean_exit(rec2, rec2.wait_exit(60))
+    j2 = rec2.json()
+    check(j2["met"] and j2["missing"] == 0, f"stream incomplete: {j2}")
+    check(j2["verify"]["max_abs_diff_raw_nT_per_m"] == 0.0, f"streamed G' differs: {j2['verify']}")
+    expect_clean_exit(comp, comp.stop())
+    print("CSV replay 650/650, TCP stream 650/650 with one bad line rejected")
+
+
+def case_cli_and_config_errors(s):
+    """--help works without a config; a bad config is refused naming file and element."""
+    for exe in ("magtensor-acquisition", "magtensor-compensation", "magtensor-identification", "magtensor-recorder"):
+        p = Proc(exe + "-help", [os.path.join(s.bin, exe), "--help"], s.work)
+        s.procs.append(p)
+        check(p.wait_exit(20) == 0 and "--config FILE" in p.stdout, f"{exe} --help failed: {p.stdout!r}")
+    bad = os.path.join(s.work, "bad-identification.xml")
+    with open(bad, "w") as f:
+        f.write('<?xml version="1.0"?>\n<magtensor_component type="identification">\n'
+                f'  <dds domain="{s.domain}" qos_file="{s.src}/deploy/qos/magtensor.xml"/>\n'
+                '  <identification>\n    <array id="1" scenario="' + s.scenario + '"/>\n'
+                '    <inputs manoeuvre="true"/>\n  </identification>\n</magtensor_component>\n')
+    p = Proc("bad-config", [os.path.join(s.bin, "magtensor-identification"), "--config", bad], s.work)
+    s.procs.append(p)
+    check(p.wait_exit(20) == 2, "a config without <method> was not refused with exit code 2")
+    p.wait_log(re.escape(bad) + r":4: /magtensor_component/identification: missing element <method>", 5)
+    p = Proc("bad-method", [os.path.join(s.bin, "magtensor-identification"), "--config",
+                            os.path.join(s.cfg, "identification-uniform-field.xml"), "--domain", s.domain,
+                            "--method", "magic"], s.work)
+    s.procs.append(p)
+    check(p.wait_exit(20) == 1, "an unknown method was not refused")
+    p.wait_log(r"identification method 'magic' unknown; known: .*uniform-field", 5)
+    print("--help of every tool, config and method errors named")
+
+
+CASES = {
+    "sequences_and_offline_equality": case_sequences_and_offline_equality,
+    "late_compensator": case_late_compensator,
+    "identifier_takeover": case_identifier_takeover,
+    "replay_and_stream": case_replay_and_stream,
+    "cli_and_config_errors": case_cli_and_config_errors,
+}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case", choices=sorted(CASES))
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--domain", type=int, required=True)
+    ap.add_argument("--work", required=True)
+    opts = ap.parse_args()
+    s = Session(opts)
+    failure = None
+    try:
+        CASES[opts.case](s)
+    except TestFailure as e:
+        failure = str(e)
+    except Exception as e:  # harness bug: still clean up
+        failure = f"{type(e).__name__}: {e}"
+    problems = s.cleanup()
+    if failure:
+        print("FAILED:", failure)
+    for p in problems:
+        print("FAILED:", p)
+    return 1 if failure or problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
