@@ -13,6 +13,8 @@ struct EvalOptions {
   bool json = false;
   bool help = false;
   std::uint64_t seed = 1;
+  // Issue 5: compensation applied before localisation; empty string: skip localisation.
+  std::string localisation_compensation = "sensor-level";
 };
 
 class UsageError : public std::invalid_argument {

@@ -17,6 +17,44 @@ void writeMatrix(JsonWriter& w, const Mat3& m) {
   w.endArray();
 }
 
+void writeFigures(JsonWriter& w, const LocalisationFigures& f) {
+  w.beginObject();
+  w.field("samples", f.samples).field("candidates", f.candidates);
+  w.field("position_error_median_percent", f.position_error_median_percent);
+  w.field("position_error_p90_percent", f.position_error_p90_percent);
+  w.field("moment_error_median_percent", f.moment_error_median_percent);
+  if (!f.refusals.empty()) w.field("most_frequent_refusal", f.refusals);
+  w.endObject();
+}
+
+void writeLocalisation(JsonWriter& w, const EvalReport& report) {
+  w.key("localisation");
+  if (!report.localisation) {
+    w.beginObject().field("error", report.localisation_error).endObject();
+    return;
+  }
+  const LocalisationReport& l = *report.localisation;
+  w.beginObject();
+  w.field("compensation", l.compensation);
+  w.key("closed_form");
+  writeFigures(w, l.compensated.closed_form);
+  w.key("refined");
+  writeFigures(w, l.compensated.refined);
+  w.key("uncompensated_closed_form");
+  writeFigures(w, l.uncompensated.closed_form);
+  w.key("uncompensated_refined");
+  writeFigures(w, l.uncompensated.refined);
+  w.endObject();
+}
+
+void tableRow(std::ostream& out, const char* name, const LocalisationFigures& f) {
+  char line[200];
+  std::snprintf(line, sizeof line, "%-28s %4zu/%-4zu %12.3f %12.3f %12.3f\n", name, f.samples,
+                f.candidates, f.position_error_median_percent, f.position_error_p90_percent,
+                f.moment_error_median_percent);
+  out << line;
+}
+
 }  // namespace
 
 void writeJson(const EvalReport& report, std::ostream& out) {
@@ -51,6 +89,7 @@ void writeJson(const EvalReport& report, std::ostream& out) {
     w.endObject();
   }
   w.endArray();
+  if (report.localisation || !report.localisation_error.empty()) writeLocalisation(w, report);
   w.endObject();
   out << '\n';
 }
@@ -76,6 +115,22 @@ void writeTable(const EvalReport& report, std::ostream& out) {
                   m.score.compensated_eq32_percent, m.identify_ms);
     out << line;
   }
+  if (!report.localisation) {
+    if (!report.localisation_error.empty())
+      out << "\nlocalisation: not available: " << report.localisation_error << '\n';
+    return;
+  }
+  const LocalisationReport& l = *report.localisation;
+  out << "\nlocalisation within 60 m of the target (errors in % of range and of |m|)\n";
+  std::snprintf(line, sizeof line, "%-28s %9s %12s %12s %12s\n", "estimator", "samples",
+                "pos median", "pos p90", "moment med");
+  out << line;
+  const std::string closed = "closed form (" + l.compensation + ")";
+  const std::string refined = "refined (" + l.compensation + ")";
+  tableRow(out, closed.c_str(), l.compensated.closed_form);
+  tableRow(out, refined.c_str(), l.compensated.refined);
+  tableRow(out, "closed form (uncompensated)", l.uncompensated.closed_form);
+  tableRow(out, "refined (uncompensated)", l.uncompensated.refined);
 }
 
 }  // namespace magtensor

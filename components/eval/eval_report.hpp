@@ -1,5 +1,6 @@
 #pragma once
 // Formats evaluation results as JSON (machine-readable) or a table (people).
+#include <optional>
 #include <ostream>
 #include <vector>
 
@@ -12,6 +13,8 @@ struct EvalReport {
   std::string scenario_file;
   std::size_t samples = 0;
   std::vector<MethodEvaluation> methods;
+  std::optional<LocalisationReport> localisation;
+  std::string localisation_error;  // why there are no localisation figures
 };
 
 void writeJson(const EvalReport& report, std::ostream& out);

@@ -15,7 +15,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     const std::vector<std::string> known = evaluationMethods();
-    for (const auto& m : opt.methods)
+    std::vector<std::string> wanted = opt.methods;
+    if (!opt.localisation_compensation.empty()) wanted.push_back(opt.localisation_compensation);
+    for (const auto& m : wanted)
       if (std::find(known.begin(), known.end(), m) == known.end()) {
         std::string list;
         for (const auto& k : known) list += " " + k;
@@ -23,11 +25,22 @@ int main(int argc, char** argv) {
       }
     const Scenario scenario = loadScenarioFile(opt.scenario);
     const auto samples = Simulator(scenario).run();
-    EvalReport report{scenario.name, opt.scenario, samples.size(), {}};
+    EvalReport report;
+    report.scenario_name = scenario.name;
+    report.scenario_file = opt.scenario;
+    report.samples = samples.size();
     IdentificationOptions id_options;
     id_options.seed = opt.seed;
     for (const auto& m : opt.methods.empty() ? known : opt.methods)
       report.methods.push_back(evaluateMethod(m, scenario, samples, id_options));
+    if (!opt.localisation_compensation.empty()) {
+      try {
+        report.localisation = evaluateLocalisationFor(opt.localisation_compensation, scenario,
+                                                      samples, id_options);
+      } catch (const IdentificationError& e) {
+        report.localisation_error = e.what();
+      }
+    }
     if (opt.json)
       writeJson(report, std::cout);
     else

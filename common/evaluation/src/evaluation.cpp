@@ -90,6 +90,19 @@ MethodEvaluation evaluateMethod(const std::string& method, const Scenario& scena
   return out;
 }
 
+LocalisationReport evaluateLocalisationFor(const std::string& compensation_method,
+                                           const Scenario& scenario,
+                                           const std::vector<SimulatedSample>& samples,
+                                           const IdentificationOptions& options) {
+  const Tetrahedron geometry(scenario.nominalPositions());
+  LocalisationReport report;
+  report.compensation = compensation_method;
+  report.compensated = evaluateLocalisation(
+      samples, geometry, calibrationFor(compensation_method, scenario, samples, options));
+  report.uncompensated = evaluateLocalisation(samples, geometry, Calibration{});
+  return report;
+}
+
 std::vector<std::string> evaluationMethods() {
   std::vector<std::string> names{"none", "truth"};
   for (const auto& m : identificationMethods()) names.push_back(m);

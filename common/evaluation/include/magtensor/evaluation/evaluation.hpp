@@ -8,6 +8,7 @@
 #include "magtensor/core/calibration.hpp"
 #include "magtensor/core/metrics.hpp"
 #include "magtensor/identification/identify.hpp"
+#include "magtensor/localisation/localisation_metrics.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
 namespace magtensor {
@@ -39,6 +40,18 @@ CompensationScore scoreCalibration(const Calibration& calibration, const Scenari
 MethodEvaluation evaluateMethod(const std::string& method, const Scenario& scenario,
                                 const std::vector<SimulatedSample>& samples,
                                 const IdentificationOptions& options = {});
+
+// Issue 5: localisation figures after the given compensation and without any.
+struct LocalisationReport {
+  std::string compensation;  // method whose calibration was applied
+  LocalisationEvaluation compensated;
+  LocalisationEvaluation uncompensated;
+};
+// The calibration comes from calibrationFor(compensation_method, ...).
+LocalisationReport evaluateLocalisationFor(const std::string& compensation_method,
+                                           const Scenario& scenario,
+                                           const std::vector<SimulatedSample>& samples,
+                                           const IdentificationOptions& options = {});
 
 // "none", "truth", then identificationMethods().
 std::vector<std::string> evaluationMethods();
