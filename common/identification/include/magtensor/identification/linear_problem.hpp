@@ -36,11 +36,14 @@ LinearProblem uniformFieldRows(const Tetrahedron& geometry,
                                const std::vector<SensorVectors>& manoeuvre);
 
 // Relative tolerance on the singular values of the column-scaled rows: σ_i > tol·σ_max counts
-// as determined. Why 1e-4: on a target pass B'_1 spans an affine plane up to the noise, so the
-// singular values that only the noise lifts are ≈ σ_noise/ΔB (0.05 nT against field changes of
-// 1e3–1e4 nT: 1e-5–1e-6 relative), whereas genuinely excited combinations of a pass or a
-// manoeuvre sit at 1e-3 and above. 1e-4 separates the two by more than an order of magnitude
-// either way, and treats noise-only directions as undetermined rather than as fitted noise.
+// as determined. Why 1e-4: on a target pass whose B'_1 stays in an affine plane, the singular
+// values that only the noise lifts are ≈ σ_noise/ΔB (0.05 nT against field changes of
+// 1e3-1e4 nT: 1e-5-1e-6 relative), whereas excited combinations sit well above. Measured on
+// deploy/scenarios: paper.xml pass, 12th value 4.8e-4, 13th (noise only) 4.4e-7, structural
+// zeros ~1e-16; equilateral.xml (curved pass) 16th value 8.0e-4; manoeuvres ≥ 0.07. 1e-4 sits
+// 5× below the weakest excited value of the reference pass and 200× above the noise-only ones
+// (so noise up to ~1 nT would still read as undetermined); those are treated as undetermined
+// rather than fitted to noise.
 constexpr double kRankRelativeTolerance = 1e-4;
 
 // SVD of the column-scaled rows J S (S = diag(1/‖J_:,i‖), so E columns ~B'_1 and F columns ~1
