@@ -98,6 +98,44 @@ TEST(SeedConstraintsRecovery, RecoversTheDeterminedCombinations) {
   }
 }
 
+// Bounds that are too tight for the truth: the result lies in the box and satisfies the KKT
+// conditions of the bounded problem (full rank, so θ itself is the variable): zero gradient of Ψ
+// on free parameters, gradient pointing out of the box on those at a bound.
+TEST(BoundedSolution, SatisfiesKktWhenBoundsBind) {
+  Random rng(61);
+  const Array array(rightAngle(1.0), rng, paperRanges());
+  IdentificationInput in = manoeuvreInput(array, rng, 60);
+  ErrorRanges tight = paperRanges();
+  tight.scale *= 0.2;
+  tight.nonorthogonality *= 0.2;
+  tight.misalignment *= 0.2;
+  tight.offset *= 0.2;
+  in.ranges = tight;
+  const Calibration cal = identify("uniform-field", in);
+  const EfBounds b = efBounds(tight, array.geometry);
+  const LinearProblem rows = uniformFieldRows(array.geometry, in.manoeuvre);
+  const EfVector theta = cal.ef.toVector();
+  const EfVector grad = 2.0 * rows.J.transpose() * (rows.J * theta - rows.y);
+  int at_bound = 0;
+  for (int i = 0; i < kEfParameterCount; ++i) {
+    const double w = b.hi[i] - b.lo[i];
+    const double scale = rows.J.col(i).norm() * rows.y.norm();  // gradient scale of parameter i
+    ASSERT_GE(theta[i], b.lo[i] - 1e-9 * w) << efParameterName(i);
+    ASSERT_LE(theta[i], b.hi[i] + 1e-9 * w) << efParameterName(i);
+    if (theta[i] - b.lo[i] < 1e-7 * w) {
+      ++at_bound;
+      EXPECT_GT(grad[i], -1e-9 * scale) << efParameterName(i) << " at its lower bound";
+    } else if (b.hi[i] - theta[i] < 1e-7 * w) {
+      ++at_bound;
+      EXPECT_LT(grad[i], 1e-9 * scale) << efParameterName(i) << " at its upper bound";
+    } else {
+      EXPECT_LT(std::abs(grad[i]), 1e-9 * scale) << efParameterName(i) << " free";
+    }
+  }
+  EXPECT_GT(at_bound, 0);
+  EXPECT_EQ(cal.solver_status.find(" 0 bounds active"), std::string::npos) << cal.solver_status;
+}
+
 // The bounds derived from the error ranges contain the true E/F of arrays within those ranges.
 TEST(Bounds, ContainTheTrueParametersOfRandomArrays) {
   Random rng(3);
