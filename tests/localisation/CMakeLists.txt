@@ -5,7 +5,7 @@ magtensor_add_gtest(magtensor-test-localisation
   LABELS localisation)
 magtensor_add_gtest(magtensor-test-localisation-reference
   SOURCES reference_scenario_test.cpp
-  LIBS magtensor_localisation magtensor_scenario
+  LIBS magtensor_localisation magtensor_evaluation magtensor_scenario
   LABELS localisation)
 if(TARGET magtensor_localisation_logic)
   magtensor_add_gtest(magtensor-test-localisation-component

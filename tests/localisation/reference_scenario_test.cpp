@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "magtensor/evaluation/evaluation.hpp"
 #include "magtensor/localisation/localisation_metrics.hpp"
 #include "magtensor/scenario/scenario_xml.hpp"
 
@@ -114,6 +115,31 @@ TEST(ReferenceScenario, LinearisedCompensationMeetsIssueFiveWithTheAbsoluteField
   EXPECT_GT(uncorrected.refined.moment_error_median_percent,
             2 * ev.refined.moment_error_median_percent);
 }
+
+// The identified calibrations of §6 (identification library), as magtensor-eval applies them.
+class IdentifiedCalibration : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(IdentifiedCalibration, MeetsIssueFive) {
+  const Calibration cal = calibrationFor(GetParam(), reference().scenario, reference().samples);
+  const LocalisationEvaluation ev = evaluate(cal);
+  print((std::string(GetParam()) + " closed form").c_str(), ev.closed_form);
+  print((std::string(GetParam()) + " refined").c_str(), ev.refined);
+  ASSERT_TRUE(ev.background) << ev.background_error;
+  EXPECT_FALSE(ev.background->fallback);
+  EXPECT_EQ(ev.closed_form.samples, ev.closed_form.candidates);
+  EXPECT_EQ(ev.refined.samples, ev.refined.candidates);
+  EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
+  EXPECT_LE(ev.refined.position_error_median_percent, 0.5);
+  EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
+}
+INSTANTIATE_TEST_SUITE_P(ReferenceScenario, IdentifiedCalibration,
+                         ::testing::Values("sensor-level", "uniform-field"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
 
 TEST(ReferenceScenario, UncompensatedIsReportedAndWorse) {
   const LocalisationEvaluation comp = evaluate(exactSensorLevel());
