@@ -179,6 +179,7 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
     e.moment_covariance = r.covariance.block<3, 3>(3, 3);
     e.quality = r.quality.good() ? 1.0 : 0.75;
     e.residual_rms_nT = r.residual_rms_nT;
+    e.range_m = r.range_m;
     e.detail = r.quality.describe();
     e.first_sequence = window_ids_.front().first;
     e.first_timestamp_ns = window_ids_.front().second;
@@ -189,6 +190,7 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
     }
     e.kind = "closed_form";
     e.dipole = out.closed_form->dipole;
+    e.range_m = out.closed_form->range_m;
     e.quality = 0.5;
     e.detail = out.refined ? out.refined->quality.describe() : out.refined.reason();
     e.first_sequence = t.sequence;

@@ -62,6 +62,7 @@ struct TargetEstimateOutput {
   Mat3 moment_covariance = Mat3::Zero();        // (A·m²)²
   double quality = 0.0;
   double residual_rms_nT = 0.0;                 // refinement's field residual (nT)
+  double range_m = 0.0;                         // estimated range from the newest sample's centroid
   std::uint64_t calibration_version = 0;
   std::string kind;                             // "refined" or "closed_form"
   std::string detail;                           // quality description or refinement refusal

@@ -185,7 +185,8 @@ struct LocalisationNode::Impl {
       counters.published();
       dds::infoLog("target_estimate").kv("target_id", e.target_id).kv("kind", e.kind)
           .kv("x_m", e.dipole.position.x()).kv("y_m", e.dipole.position.y()).kv("z_m", e.dipole.position.z())
-          .kv("moment_Am2", e.dipole.moment.norm()).kv("quality", e.quality).kv("detail", e.detail)
+          .kv("moment_Am2", e.dipole.moment.norm()).kv("range_m", e.range_m).kv("quality", e.quality)
+          .kv("detail", e.detail)
           .kv("last_sequence", e.last_sequence);
     }
   }
@@ -199,8 +200,18 @@ LocalisationNode::~LocalisationNode() {
 int LocalisationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration and tensors");
+  int tensor_writers = 0, nav_writers = 0;
   while (!dds::Shutdown::requested()) {
     I.status.tick();
+    // Matching is logged so that operators (and the multi-process test) can see the inputs.
+    if (I.tensor_reader.matched() != tensor_writers) {
+      tensor_writers = I.tensor_reader.matched();
+      dds::infoLog("tensor_writer_matched").kv("count", tensor_writers);
+    }
+    if (I.nav_reader.matched() != nav_writers) {
+      nav_writers = I.nav_reader.matched();
+      dds::infoLog("navigation_writer_matched").kv("count", nav_writers);
+    }
     auto item = I.queue.popFor(100ms);
     if (!item) continue;
     if (auto* cal = std::get_if<m::Calibration>(&*item)) {

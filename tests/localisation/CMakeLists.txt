@@ -13,3 +13,14 @@ if(TARGET magtensor_localisation_logic)
     LIBS magtensor_localisation_logic magtensor_scenario
     LABELS localisation)
 endif()
+
+# The localisation process with the others on loopback, own DDS domain (150).
+if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/tools/magtensor_launch.py)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME localisation.multiprocess_estimates_over_dds
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_localisation.py
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 150
+      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_localisation)
+  set_tests_properties(localisation.multiprocess_estimates_over_dds PROPERTIES
+    TIMEOUT 240 LABELS "localisation;multiprocess")
+endif()
