@@ -1,5 +1,6 @@
 #include "localisation_node.hpp"
 
+#include <cmath>
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
@@ -17,6 +18,15 @@ namespace magtensor {
 
 using namespace std::chrono_literals;
 namespace m = magtensor::msg;
+
+namespace {
+// A count attribute that must be at least 1; the error names file, line and element.
+std::size_t positiveCount(const dds::XmlConfig& xml, const tinyxml2::XMLElement* e, const char* name,
+                          long value) {
+  if (value < 1) xml.fail(e, std::string(name) + " must be at least 1");
+  return static_cast<std::size_t>(value);
+}
+}  // namespace
 
 std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv) {
   dds::CommandLine cli("magtensor-localisation",
@@ -46,11 +56,11 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   if (const auto* b = xml.child(e, "background", false)) {
     lo.background.max_gradient_norm_nT_per_m =
         xml.number(b, "max_gradient_nT_per_m", lo.background.max_gradient_norm_nT_per_m);
-    lo.background.min_samples = static_cast<std::size_t>(
-        xml.integer(b, "min_samples", static_cast<long>(lo.background.min_samples)));
+    lo.background.min_samples = positiveCount(
+        xml, b, "min_samples", xml.integer(b, "min_samples", static_cast<long>(lo.background.min_samples)));
     lo.background.attitude_model = xml.boolean(b, "attitude_model", lo.background.attitude_model);
-    s.history_samples = static_cast<std::size_t>(
-        xml.integer(b, "history_samples", static_cast<long>(s.history_samples)));
+    s.history_samples = positiveCount(
+        xml, b, "history_samples", xml.integer(b, "history_samples", static_cast<long>(s.history_samples)));
     lo.correct_absolute_field = xml.boolean(b, "correct_absolute_field", lo.correct_absolute_field);
   }
   if (const auto* f = xml.child(e, "closed_form", false)) {
@@ -62,18 +72,21 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   }
   if (const auto* r = xml.child(e, "refinement", false)) {
     lo.refine = xml.boolean(r, "enabled", lo.refine);
-    lo.refinement.window = static_cast<std::size_t>(
-        xml.integer(r, "window", static_cast<long>(lo.refinement.window)));
+    lo.refinement.window =
+        positiveCount(xml, r, "window", xml.integer(r, "window", static_cast<long>(lo.refinement.window)));
     lo.refinement.noise_nT = xml.number(r, "noise_nT", lo.refinement.noise_nT);
     lo.refinement.max_range_m = xml.number(r, "max_range_m", lo.refinement.max_range_m);
   }
   if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
   if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
-  if (window) lo.refinement.window = static_cast<std::size_t>(dds::parseNumber(*window, "--window"));
+  if (window) {
+    const double w = dds::parseNumber(*window, "--window");
+    if (!(w >= 1.0) || w != std::floor(w)) throw dds::ConfigError("--window must be a whole number >= 1");
+    lo.refinement.window = static_cast<std::size_t>(w);
+  }
   if (!(s.publish_period_s >= 0.0)) throw dds::ConfigError("publish period must be >= 0 s");
-  if (lo.refinement.window < 1) throw dds::ConfigError("refinement window must be at least 1 sample");
-  if (lo.background.min_samples < 1) throw dds::ConfigError("background min_samples must be at least 1");
-  if (s.history_samples < 1) throw dds::ConfigError("background history_samples must be at least 1");
+  if (!(lo.closed_form.max_range_m > 0.0) || !(lo.refinement.max_range_m > 0.0))
+    throw dds::ConfigError("max_range_m must be positive");
   return c;
 }
 
