@@ -96,6 +96,7 @@ int run(int argc, char** argv) {
     dds::Subscriber<m::Calibration, m::CalibrationPubSubType> cal_reader(
         participant, common.topic("calibration").name, common.topic("calibration").profile,
         [&](const m::Calibration& c, const auto&) {
+          dds::infoLog("calibration_received").kv("version", c.version()).kv("method", c.method().to_string());
           std::lock_guard<std::mutex> l(mutex);
           rec.addCalibration(dds::fromMsg(c), c.identifier().to_string());
         });

@@ -13,7 +13,7 @@
     <array id="1" scenario="../scenarios/paper.xml"/>
     <method name="ga" seed="1"/>
     <!-- Segments the method is given; it identifies when one of them ends and all are present. -->
-    <inputs manoeuvre="true" target_window="false" min_manoeuvre_samples="10" min_window_samples="10"/>
+    <inputs manoeuvre="false" target_window="true" min_manoeuvre_samples="10" min_window_samples="10"/>
     <!-- No raw sample for idle_ms ends an open segment. -->
     <segments idle_ms="2000"/>
     <!-- Number versions above those seen on the tensor topic (takeover after another identifier). -->

@@ -9,144 +9,16 @@ segments left behind by this test are reported as a failure and removed.
 usage: mp_harness.py CASE --bin DIR --source DIR --domain N --work DIR
 """
 import argparse
-import fcntl
-import json
 import os
 import re
 import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 
-SHM = "/dev/shm"
-
-
-class TestFailure(Exception):
-    pass
-
-
-def check(cond, message):
-    if not cond:
-        raise TestFailure(message)
-
-
-class Proc:
-    def __init__(self, name, args, workdir):
-        self.name = name
-        self.args = args
-        self.lines = []
-        self.cond = threading.Condition()
-        self.log_path = os.path.join(workdir, name + ".log")
-        self.log = open(self.log_path, "w")
-        self.p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        self.stdout = ""
-        self.t_err = threading.Thread(target=self._pump_err, daemon=True)
-        self.t_out = threading.Thread(target=self._pump_out, daemon=True)
-        self.t_err.start()
-        self.t_out.start()
-
-    def _pump_err(self):
-        for line in self.p.stderr:
-            with self.cond:
-                self.lines.append(line.rstrip("\n"))
-                self.log.write(line)
-                self.log.flush()
-                self.cond.notify_all()
-
-    def _pump_out(self):
-        self.stdout = self.p.stdout.read()
-
-    def wait_log(self, pattern, timeout, start=0):
-        """Waits for a stderr line matching pattern; returns (match, index)."""
-        rx = re.compile(pattern)
-        deadline = time.monotonic() + timeout
-        i = start
-        with self.cond:
-            while True:
-                while i < len(self.lines):
-                    m = rx.search(self.lines[i])
-                    if m:
-                        return m, i
-                    i += 1
-                if self.p.poll() is not None and i >= len(self.lines):
-                    # give the pump a moment to deliver the last lines
-                    self.cond.wait(0.2)
-                    if i >= len(self.lines):
-                        raise TestFailure(f"{self.name} exited ({self.p.returncode}) before logging /{pattern}/; "
-                                          f"log: {self.log_path}")
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    raise TestFailure(f"{self.name}: no log line /{pattern}/ within {timeout} s; log: {self.log_path}")
-                self.cond.wait(min(left, 0.5))
-
-    def wait_exit(self, timeout):
-        try:
-            rc = self.p.wait(timeout)
-        except subprocess.TimeoutExpired:
-            raise TestFailure(f"{self.name} did not exit within {timeout} s; log: {self.log_path}")
-        self.t_out.join(5)
-        self.t_err.join(5)
-        return rc
-
-    def stop(self, timeout=10):
-        """SIGTERM and wait: a clean shutdown exits 0."""
-        if self.p.poll() is None:
-            self.p.send_signal(signal.SIGTERM)
-        return self.wait_exit(timeout)
-
-    def json(self):
-        try:
-            return json.loads(self.stdout.strip().splitlines()[-1])
-        except Exception:
-            raise TestFailure(f"{self.name}: no JSON summary on stdout: {self.stdout!r}")
-
-
-def shm_files():
-    try:
-        return {f for f in os.listdir(SHM) if f.startswith("fastrtps_") or f.startswith("sem.fastrtps_")}
-    except FileNotFoundError:
-        return set()
-
-
-def locked(path):
-    try:
-        with open(path, "ab") as fd:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        return False
-    except OSError:
-        return True
-
-
-def zombie_shm(before):
-    """Fast DDS segments and ports created since `before` whose lock nobody holds."""
-    out = []
-    for f in sorted(shm_files() - before):
-        if f.endswith("_el") and not locked(os.path.join(SHM, f)):
-            base = f[:-3]
-            out += [base, f]
-            if base.startswith("fastrtps_port"):
-                out.append("sem." + base + "_mutex")
-    return out
-
-
-def zombie_children():
-    me = str(os.getpid())
-    found = []
-    for pid in os.listdir("/proc"):
-        if not pid.isdigit():
-            continue
-        try:
-            with open(f"/proc/{pid}/stat") as f:
-                stat = f.read()
-        except OSError:
-            continue
-        fields = stat[stat.rfind(")") + 2:].split()
-        if fields[1] == me and fields[0] == "Z":
-            found.append(pid)
-    return found
-
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
+from magtensor_launch import SHM, LaunchError as TestFailure, Proc, check, shm_files, zombie_children, zombie_shm  # noqa: E402,F401
 
 class Session:
     def __init__(self, opts):

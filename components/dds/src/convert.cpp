@@ -141,10 +141,10 @@ msg::Calibration toMsg(const Calibration& c, std::uint32_t array_id, const std::
     uc.coefficients(u);
     m.undetermined().push_back(uc);
   }
-  m.pinning(c.pinning.substr(0, 255));
+  m.pinning(c.pinning.substr(0, 511));
   m.residual_rms(c.residual_rms);
   m.samples_used(c.samples_used);
-  m.solver_status(c.solver_status.substr(0, 127));
+  m.solver_status(c.solver_status.substr(0, 511));
   m.iterations(c.iterations);
   m.wall_ms(c.wall_ms);
   return m;

@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""magtensor multi-process demo on the reference scenario (deploy/scenarios/paper.xml).
+
+One compensator runs throughout. For each identification method an identifier process is
+started with that method's config (deploy/config/identification-METHOD.xml) and the vehicle
+does two runs of the scenario (manoeuvre first, then the target pass):
+  1. calibration run: the identifier collects the tagged segments and publishes a calibration;
+     once the compensator has applied it the identifier is stopped;
+  2. survey run: the tensors compensated with that calibration are recorded from DDS and scored
+     (METHOD §7) by magtensor-recorder, which also recomputes them offline to check they equal
+     what compensatedTensor() gives for the same samples.
+The next method's identifier then takes over, without restarting the compensator. Ends by itself; prints the identification results, the compensation figures
+measured from the tensors that crossed DDS, and where the recorded data went.
+
+usage: deploy/demo.py [--build DIR] [--methods m1,m2,...] [--pace fast|real-time] [--domain N] [--out DIR]
+"""
+import argparse
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(SOURCE, "components", "tools"))
+from magtensor_launch import SHM, LaunchError, Proc, check, shm_files, zombie_children, zombie_shm  # noqa: E402
+
+ALL_METHODS = ["seed-constraints", "uniform-field", "joint", "sensor-level", "reference-magnetometer", "ga"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(SOURCE, "build"), help="build directory (default: build)")
+    ap.add_argument("--methods", default=",".join(ALL_METHODS))
+    ap.add_argument("--pace", default="fast", choices=["fast", "real-time"],
+                    help="fast: as fast as the readers acknowledge; real-time: at the scenario rate (65 s a run)")
+    ap.add_argument("--domain", type=int, default=42)
+    ap.add_argument("--out", default=os.path.join("/tmp", "magtensor-demo"))
+    o = ap.parse_args()
+    bin_dir = os.path.join(o.build, "bin")
+    cfg = os.path.join(SOURCE, "deploy", "config")
+    scenario = os.path.join(SOURCE, "deploy", "scenarios", "paper.xml")
+    os.makedirs(o.out, exist_ok=True)
+    methods = [m for m in o.methods.split(",") if m]
+    run_timeout = 30 if o.pace == "fast" else 120
+    shm_before = shm_files()
+    procs = []
+    t0 = time.monotonic()
+
+    def start(name, exe, config, *extra):
+        p = Proc(name, [os.path.join(bin_dir, exe), "--config", os.path.join(cfg, config),
+                        "--domain", str(o.domain), *extra], o.out)
+        procs.append(p)
+        return p
+
+    def acquisition(name, readers, *extra):
+        a = start(name, "magtensor-acquisition", "acquisition.xml", "--pace", o.pace, "--wait-readers", str(readers),
+                  *extra)
+        check(a.wait_exit(run_timeout) == 0, f"{name} failed; log {a.log_path}")
+
+    results = []
+    failures = []
+    try:
+        print(f"magtensor demo: scenario {scenario}, domain {o.domain}, pace {o.pace}")
+        comp = start("compensation", "magtensor-compensation", "compensation.xml")
+        comp.wait_log(r"event=state state=running", 20)
+        applied_from = 0
+        version = 0
+        for method in methods:
+            ident = start(f"identification-{method}", "magtensor-identification", f"identification-{method}.xml")
+            ident.wait_log(r"event=identifier_ready", 20)
+            print(f"\n[{time.monotonic() - t0:5.1f} s] {method}: calibration run")
+            acquisition(f"acquisition-{method}-calibration", 2, "--truth", "false")  # compensator, identifier
+            m, _ = ident.wait_log(r"event=(calibration_published version=(\d+)|identification_failed)", 60)
+            if m.group(2) is None:
+                line = ident.lines[-1]
+                print(f"  identification failed: {line}")
+                failures.append(method)
+                check(ident.stop() == 0, f"{ident.name} did not stop cleanly")
+                continue
+            version = int(m.group(2))
+            m, applied_from = comp.wait_log(rf"event=calibration_applied version={version} ", 20, applied_from)
+            rec = start(f"recorder-{method}", "magtensor-recorder", "recorder.xml", "--scenario", scenario,
+                        "--min-version", str(version), "--timeout-ms", str(run_timeout * 1000),
+                        "--out", os.path.join(o.out, f"tensors-{method}.csv"))
+            rec.wait_log(r"event=tensor_writer_matched", 20)
+            rec.wait_log(rf"event=calibration_received version={version} ", 20)
+            # Identification done: stop the identifier so that the survey run is not used to
+            # identify again; the compensator keeps the calibration it applied.
+            check(ident.stop() == 0, f"{ident.name} did not stop cleanly")
+            print(f"[{time.monotonic() - t0:5.1f} s] {method}: survey run with calibration version {version}")
+            acquisition(f"acquisition-{method}-survey", 1, "--record", os.path.join(o.out, f"raw-{method}.csv"))
+            check(rec.wait_exit(run_timeout) == 0, f"recorder for {method} did not get every tensor; log {rec.log_path}")
+            j = rec.json()
+            cal = next(c for c in j["calibrations"] if c["version"] == version)
+            results.append((method, cal, j))
+            d = j["score"]["dds"]
+            print(f"  rank {cal['rank']}/{cal['parameter_count']} ({cal['undetermined']} undetermined), "
+                  f"{cal['samples_used']} samples, {cal['solver_status']}, {cal['wall_ms']:.1f} ms")
+            print(f"  residual {d['residual_percent']:.3f} % of the uncompensated error, "
+                  f"eq. (32) {d['compensated_eq32_percent']:.2f} %, {d['samples']} tensors from DDS")
+        check(comp.stop() == 0, "compensation did not stop cleanly")
+    except LaunchError as e:
+        failures.append(str(e))
+    finally:
+        for p in procs:
+            if p.p.poll() is None:
+                p.p.terminate()
+        for p in procs:
+            try:
+                p.p.wait(10)
+            except Exception:
+                p.p.kill()
+        for f in zombie_shm(shm_before):
+            try:
+                os.remove(os.path.join(SHM, f))
+            except OSError:
+                pass
+
+    print("\nCompensation measured from the tensors that crossed DDS (reference scenario, "
+          "200 scored samples, against G_ideal, METHOD §7):")
+    hdr = f"{'method':<24}{'rank':>8}{'RMS before':>12}{'RMS after':>11}{'residual %':>12}{'eq.32 %':>9}" \
+          f"{'ident ms':>10}{'|DDS-offline|':>15}"
+    print(hdr)
+    print("-" * len(hdr))
+    for method, cal, j in results:
+        d = j["score"]["dds"]
+        off = j["score"]["offline"]
+        agree = abs(d["residual_percent"] - off["residual_percent"])
+        print(f"{method:<24}{str(cal['rank']) + '/' + str(cal['parameter_count']):>8}"
+              f"{d['rms_before_nT_per_m']:>12.2f}{d['rms_after_nT_per_m']:>11.3f}{d['residual_percent']:>12.3f}"
+              f"{d['compensated_eq32_percent']:>9.2f}{cal['wall_ms']:>10.1f}"
+              f"{j['verify']['max_abs_diff_compensated_nT_per_m']:>15.2g}")
+    print("(RMS in nT/m; |DDS-offline| = largest difference between a DDS tensor and compensatedTensor() "
+          "recomputed offline for the same sample and calibration)")
+    print("Localisation: not part of this demo yet (issue 5).")
+    print(f"\nRecorded data: {o.out}/tensors-METHOD.csv (tensors from DDS), raw-METHOD.csv (raw samples, "
+          f"replayable with magtensor-acquisition --source csv), *.log (structured logs of every process)")
+    leftovers = zombie_children()
+    if leftovers:
+        failures.append(f"zombie children {leftovers}")
+    print(f"Finished in {time.monotonic() - t0:.1f} s.")
+    if failures:
+        print("FAILED:", "; ".join(failures))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
