@@ -140,6 +140,7 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
       observationFromTensor(geometry_, n.pose, t.compensated, t.calibrated_field, t.source_timestamp_ns);
   if (obs.tensor_body.norm() <= settings_.localiser.background.max_gradient_norm_nT_per_m) {
     quiet_.push_back(obs);
+    if (quiet_.size() > settings_.history_samples) quiet_.erase(quiet_.begin());
     background_dirty_ = true;
     step.no_estimate = "quiet sample (background)";
     return step;

@@ -114,7 +114,7 @@ class TargetLocaliser {
   std::map<std::uint64_t, TensorInput> pending_tensors_;
   std::map<std::uint64_t, NavigationInput> pending_navigation_;
   std::deque<Stored> history_;
-  std::vector<ArrayObservation> quiet_;  // quiet samples under the current calibration
+  std::vector<ArrayObservation> quiet_;  // quiet samples under the current calibration (≤ history)
   bool background_dirty_ = false;
   std::optional<BackgroundEstimate> background_;
   std::deque<std::pair<std::uint64_t, std::int64_t>> window_ids_;  // sequence, timestamp
