@@ -143,3 +143,18 @@ TEST(Background, SingleAttitudeFallsBackToTheWorldMean) {
 
 }  // namespace
 }  // namespace magtensor
+
+#include "magtensor/localisation/localisation_metrics.hpp"
+
+namespace magtensor {
+namespace {
+
+TEST(LocalisationMetrics, QuantileInterpolatesAndIsNaNWhenEmpty) {
+  EXPECT_DOUBLE_EQ(quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(quantile({4.0, 1.0, 3.0, 2.0}, 0.9), 3.7);
+  EXPECT_DOUBLE_EQ(quantile({7.0}, 0.9), 7.0);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+}
+
+}  // namespace
+}  // namespace magtensor
