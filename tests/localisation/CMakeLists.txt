@@ -36,3 +36,9 @@ if(TARGET magtensor-localisation)
   set_tests_properties(localisation.cli_refuses_unknown_option PROPERTIES
     PASS_REGULAR_EXPRESSION "unknown option '--bogus'" LABELS localisation)
 endif()
+
+# Google Benchmark of the estimators; the ctest entry is a smoke run only (does it run).
+add_executable(magtensor-bench-localisation bench_localisation.cpp)
+target_link_libraries(magtensor-bench-localisation PRIVATE magtensor_localisation benchmark::benchmark)
+add_test(NAME bench.localisation_smoke COMMAND magtensor-bench-localisation --benchmark_min_time=0.01)
+set_tests_properties(bench.localisation_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 120)

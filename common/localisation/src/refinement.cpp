@@ -154,7 +154,8 @@ Result<RefinedEstimate> refineDipole(const std::vector<ArrayObservation>& window
   app->Options()->SetStringValue("nlp_scaling_method", "none");  // scaled by the problem
   app->Options()->SetNumericValue("tol", options.tolerance);
   app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-  if (app->Initialize() != Ipopt::Solve_Succeeded)
+  // "": no ipopt.opt from the working directory; the options above are the whole configuration.
+  if (app->Initialize("") != Ipopt::Solve_Succeeded)
     return R::refused("refinement: Ipopt failed to initialise");
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(tnlp);
 
