@@ -80,7 +80,11 @@ void Identifier::onRequest(Request r) {
   }
 }
 
-void Identifier::onIdle() { endSegment(); }
+void Identifier::onIdle() {
+  // A segment opened by a request lasts until its stop request, however long the pause.
+  if (forced_manoeuvre_ || forced_window_) return;
+  endSegment();
+}
 
 void Identifier::observeVersion(std::uint64_t v) { version_ = std::max(version_, v); }
 

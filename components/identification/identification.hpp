@@ -40,7 +40,7 @@ class Identifier {
   bool onSample(const RawSample& s);
   void onNavigation(std::uint64_t sequence, const Quat& attitude);
   void onRequest(Request r);
-  // No sample for a while: the open segment (if any) has ended.
+  // No sample for a while: the open segment (if any) has ended, unless a request opened it.
   void onIdle();
   // A calibration version seen anywhere (calibration topic, tensors): ours will be above it.
   void observeVersion(std::uint64_t version);

@@ -90,6 +90,8 @@ TEST(IdentifierTest, RequestsOverrideTheTagsAndIgnoreOtherArrays) {
   std::uint64_t seq = 0;
   id.onRequest(Request::StartManoeuvre);
   feed(id, Phase::Survey, 6, seq);
+  id.onIdle();
+  EXPECT_FALSE(id.shouldIdentify()) << "a requested segment lasts until its stop request";
   EXPECT_FALSE(id.onSample(tagged(seq++, Phase::CalibrationManoeuvre, 2)));
   EXPECT_FALSE(id.shouldIdentify());
   id.onRequest(Request::StopManoeuvre);

@@ -7,8 +7,9 @@ set(mp_cases
   late_compensator 111
   identifier_takeover 112
   replay_and_stream 113
-  cli_and_config_errors 114)
-set(mp_programs magtensor-acquisition magtensor-compensation magtensor-identification magtensor-recorder)
+  cli_and_config_errors 114
+  liveliness_of_a_killed_component 115
+  requests_drive_segments 116)
 while(mp_cases)
   list(POP_FRONT mp_cases name domain)
   add_test(NAME multiprocess.${name}

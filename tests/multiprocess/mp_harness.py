@@ -32,6 +32,7 @@ class Session:
         os.makedirs(opts.work, exist_ok=True)
         self.work = opts.work
         self.shm_before = shm_files()
+        self.expect_leftovers = False  # a case that kills a process on purpose
 
     def start(self, name, exe, config, *extra):
         args = [os.path.join(self.bin, exe), "--config", os.path.join(self.cfg, config),
@@ -70,8 +71,12 @@ class Session:
                 os.remove(os.path.join(SHM, f))
             except OSError:
                 pass
-        if leftovers:
+        if leftovers and not self.expect_leftovers:
             problems.append(f"shared-memory files left behind (removed now): {leftovers}")
+        elif leftovers:
+            print(f"removed {len(leftovers)} shared-memory files of the killed process")
+        if zombie_shm(self.shm_before):
+            problems.append("shared-memory files could not be removed")
         return problems
 
 
@@ -251,7 +256,63 @@ def case_cli_and_config_errors(s):
     print("--help of every tool, config and method errors named")
 
 
+def case_liveliness_of_a_killed_component(s):
+    """The status topic's liveliness reports a killed component; its shared-memory files are
+    found and removed by the harness."""
+    s.expect_leftovers = True
+    mon = s.start("monitor", "magtensor-monitor", "monitor.xml")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    mon.wait_log(r"event=component_status name=compensation .*state=running", 20)
+    mon.wait_log(r"event=liveliness_changed alive=1 not_alive=0", 20)
+    killed_at = time.monotonic()
+    comp.p.kill()
+    comp.wait_exit(10)
+    mon.wait_log(r"event=liveliness_changed alive=0 not_alive=1", 10)
+    noticed = time.monotonic() - killed_at
+    check(noticed < 6, f"dead component noticed after {noticed:.1f} s (lease 3 s)")
+    expect_clean_exit(mon, mon.stop())
+    print(f"killed compensator reported not alive after {noticed:.1f} s")
+
+
+def case_requests_drive_segments(s):
+    """Calibration requests delimit a manoeuvre in an untagged stream; the identifier identifies
+    on the stop request, not before."""
+    record = os.path.join(s.work, "recorded.csv")
+    acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
+    expect_clean_exit(acq0, acq0.wait_exit(60))
+    with open(record) as f:
+        rows = [l for l in f.read().splitlines() if l and not l.startswith("#") and not l.startswith("array_id")]
+    manoeuvre = [r for r in rows if r.split(",")[3] == "calibration_manoeuvre"]
+    untagged = os.path.join(s.work, "untagged.csv")
+    with open(untagged, "w") as f:
+        for r in manoeuvre:
+            fields = r.split(",")
+            fields[3] = "survey"
+            f.write(",".join(fields) + "\n")
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
+    ident.wait_log(r"event=identifier_ready", 20)
+
+    def request(kind, rid):
+        p = s.start(f"request-{kind}", "magtensor-request", "request.xml", "--kind", kind, "--request-id", str(rid))
+        expect_clean_exit(p, p.wait_exit(20))
+        return ident.wait_log(rf"event=request_received request_id={rid} ", 10)[1]
+
+    request("start-manoeuvre", 1)
+    acq = s.start("acquisition-csv", "magtensor-acquisition", "acquisition.xml", "--source", "csv", "--csv", untagged,
+                  "--pace", "fast", "--wait-readers", "1")
+    expect_clean_exit(acq, acq.wait_exit(60))
+    stop_at = request("stop-manoeuvre", 2)
+    m, published_at = ident.wait_log(r"event=calibration_published version=1 .*rank=(\d+) .*samples_used=(\d+)", 30)
+    check(published_at > stop_at, "identified before the stop request")
+    check(m.group(1) == "36" and int(m.group(2)) == len(manoeuvre),
+          f"expected rank 36 from {len(manoeuvre)} samples: {m.group(0)}")
+    expect_clean_exit(ident, ident.stop())
+    print(f"start/stop requests delimited {len(manoeuvre)} untagged samples; rank 36 calibration published")
+
+
 CASES = {
+    "liveliness_of_a_killed_component": case_liveliness_of_a_killed_component,
+    "requests_drive_segments": case_requests_drive_segments,
     "sequences_and_offline_equality": case_sequences_and_offline_equality,
     "late_compensator": case_late_compensator,
     "identifier_takeover": case_identifier_takeover,
