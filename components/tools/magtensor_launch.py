@@ -113,15 +113,41 @@ def locked(path):
         return True
 
 
-def zombie_shm(before):
-    """Fast DDS segments and ports created since `before` whose lock nobody holds."""
+def _lock_base(name):
+    """The segment or port a Fast DDS shared-memory file belongs to."""
+    if name.startswith("sem.") and name.endswith("_mutex"):
+        return name[4:-6]
+    if name.endswith("_el") or name.endswith("_sl"):
+        return name[:-3]
+    return name
+
+
+def _port_domain(base):
+    """DDS domain of a shared-memory port (ports are numbered like UDP: 7400 + 250·domain + …)."""
+    m = re.match(r"fastrtps_port(\d+)$", base)
+    return (int(m.group(1)) - 7400) // 250 if m else None
+
+
+def zombie_shm(before, domain=None):
+    """Fast DDS shared-memory files created since `before` that no live process holds: a file
+    is live while the "_el" lock of its segment or port exists and is locked by its owner. (A
+    killed process can also leave ports of other, cleanly stopped participants behind without
+    their lock file: those count as well.) With `domain`, ports of other domains (other tests
+    running in parallel) are left alone."""
     out = []
+    now = time.time()
     for f in sorted(shm_files() - before):
-        if f.endswith("_el") and not locked(os.path.join(SHM, f)):
-            base = f[:-3]
-            out += [base, f]
-            if base.startswith("fastrtps_port"):
-                out.append("sem." + base + "_mutex")
+        try:
+            if now - os.path.getmtime(os.path.join(SHM, f)) < 2.0:
+                continue  # another process may be creating it right now (parallel tests)
+        except OSError:
+            continue
+        base = _lock_base(f)
+        if domain is not None and _port_domain(base) not in (None, domain):
+            continue
+        lock = os.path.join(SHM, base + "_el")
+        if not (os.path.exists(lock) and locked(lock)):
+            out.append(f)
     return out
 
 

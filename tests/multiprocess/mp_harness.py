@@ -64,8 +64,8 @@ class Session:
         z = zombie_children()
         if z:
             problems.append(f"zombie children: {z}")
-        time.sleep(0.1)
-        leftovers = zombie_shm(self.shm_before)
+        time.sleep(2.1)  # zombie_shm ignores files younger than 2 s
+        leftovers = zombie_shm(self.shm_before, self.opts.domain)
         for f in leftovers:
             try:
                 os.remove(os.path.join(SHM, f))
@@ -75,7 +75,7 @@ class Session:
             problems.append(f"shared-memory files left behind (removed now): {leftovers}")
         elif leftovers:
             print(f"removed {len(leftovers)} shared-memory files of the killed process")
-        if zombie_shm(self.shm_before):
+        if zombie_shm(self.shm_before, self.opts.domain):
             problems.append("shared-memory files could not be removed")
         return problems
 
