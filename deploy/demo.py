@@ -110,7 +110,7 @@ def main():
                 p.p.wait(10)
             except Exception:
                 p.p.kill()
-        for f in zombie_shm(shm_before, o.domain):
+        for f in zombie_shm(shm_before, o.domain, set().union(*(p.shm_seen for p in procs)) if procs else set()):
             try:
                 os.remove(os.path.join(SHM, f))
             except OSError:

@@ -36,6 +36,9 @@ class Proc:
         self.log = open(self.log_path, "w")
         self.p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.stdout = ""
+        self.shm_seen = set()  # Fast DDS shared-memory files this process mapped
+        self.t_maps = threading.Thread(target=self._watch_maps, daemon=True)
+        self.t_maps.start()
         self.t_err = threading.Thread(target=self._pump_err, daemon=True)
         self.t_out = threading.Thread(target=self._pump_out, daemon=True)
         self.t_err.start()
@@ -48,6 +51,19 @@ class Proc:
                 self.log.write(line)
                 self.log.flush()
                 self.cond.notify_all()
+
+    def _watch_maps(self):
+        # Segments have random names: to know which ones are ours, note what the process maps.
+        while self.p.poll() is None:
+            try:
+                with open(f"/proc/{self.p.pid}/maps") as f:
+                    for line in f:
+                        i = line.find(SHM + "/fastrtps_")
+                        if i >= 0:
+                            self.shm_seen.add(os.path.basename(line[i:].split()[0]))
+            except OSError:
+                pass
+            time.sleep(0.1)
 
     def _pump_out(self):
         self.stdout = self.p.stdout.read()
@@ -128,12 +144,13 @@ def _port_domain(base):
     return (int(m.group(1)) - 7400) // 250 if m else None
 
 
-def zombie_shm(before, domain=None):
+def zombie_shm(before, domain=None, owned=None):
     """Fast DDS shared-memory files created since `before` that no live process holds: a file
     is live while the "_el" lock of its segment or port exists and is locked by its owner. (A
     killed process can also leave ports of other, cleanly stopped participants behind without
     their lock file: those count as well.) With `domain`, ports of other domains (other tests
-    running in parallel) are left alone."""
+    running in parallel) are left alone; with `owned` (names mapped by this test's processes, see
+    Proc.shm_seen), segments nobody of ours mapped are left alone too."""
     out = []
     now = time.time()
     for f in sorted(shm_files() - before):
@@ -144,6 +161,8 @@ def zombie_shm(before, domain=None):
             continue
         base = _lock_base(f)
         if domain is not None and _port_domain(base) not in (None, domain):
+            continue
+        if owned is not None and _port_domain(base) is None and base not in owned:
             continue
         lock = os.path.join(SHM, base + "_el")
         if not (os.path.exists(lock) and locked(lock)):

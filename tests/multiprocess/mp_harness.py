@@ -65,7 +65,8 @@ class Session:
         if z:
             problems.append(f"zombie children: {z}")
         time.sleep(2.1)  # zombie_shm ignores files younger than 2 s
-        leftovers = zombie_shm(self.shm_before, self.opts.domain)
+        owned = set().union(*(p.shm_seen for p in self.procs)) if self.procs else set()
+        leftovers = zombie_shm(self.shm_before, self.opts.domain, owned)
         for f in leftovers:
             try:
                 os.remove(os.path.join(SHM, f))
@@ -75,7 +76,7 @@ class Session:
             problems.append(f"shared-memory files left behind (removed now): {leftovers}")
         elif leftovers:
             print(f"removed {len(leftovers)} shared-memory files of the killed process")
-        if zombie_shm(self.shm_before, self.opts.domain):
+        if zombie_shm(self.shm_before, self.opts.domain, owned):
             problems.append("shared-memory files could not be removed")
         return problems
 
