@@ -7,3 +7,4 @@ magtensor_add_gtest(compensation_logic_test SOURCES compensation_test.cpp
   LIBS magtensor_compensation_logic LABELS components)
 magtensor_add_gtest(identification_logic_test SOURCES identification_test.cpp
   LIBS magtensor_identification_logic magtensor_acquisition_logic LABELS components)
+magtensor_add_gtest(middleware_test SOURCES middleware_test.cpp LIBS magtensor_dds LABELS components)
