@@ -87,8 +87,18 @@ LocalisationStep TargetLocaliser::pairIfComplete(std::uint64_t sequence) {
   if (t == pending_tensors_.end() || n == pending_navigation_.end()) return {};
   const TensorInput tensor = t->second;
   const NavigationInput nav = n->second;
+  if (tensor.source_timestamp_ns != nav.timestamp_ns) {
+    // Same sequence, different acquisition time: one of them is left over from an earlier run
+    // (sequences restart). Keep the newer one and wait for its partner.
+    if (tensor.source_timestamp_ns < nav.timestamp_ns) pending_tensors_.erase(t);
+    else pending_navigation_.erase(n);
+    return {};
+  }
   pending_tensors_.erase(t);
   pending_navigation_.erase(n);
+  // Both streams arrive in sequence order: older unpaired entries will never pair.
+  pending_tensors_.erase(pending_tensors_.begin(), pending_tensors_.lower_bound(sequence));
+  pending_navigation_.erase(pending_navigation_.begin(), pending_navigation_.lower_bound(sequence));
   return process(tensor, nav);
 }
 

@@ -30,7 +30,9 @@ struct LocalisationSettings {
   double publish_period_s = 1.0;      // at most one estimate per period (source clock)
   bool publish_closed_form = true;    // publish the closed form when no usable refinement
   std::size_t history_samples = 6000; // paired samples kept for re-estimating the background
-  std::size_t max_pending = 256;      // unpaired tensors / navigation states kept
+  // Unpaired tensors / navigation states kept. Navigation comes straight from the acquisition,
+  // tensors through the compensator: at "fast" pace the lag can be hundreds of samples.
+  std::size_t max_pending = 4096;
 };
 
 // What the tensor topic carries, in core types (idl/tensor.idl).

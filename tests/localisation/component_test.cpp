@@ -106,6 +106,25 @@ TEST(LocalisationComponent, LearnsTheBackgroundAfterTheCalibrationAndPublishesAt
   EXPECT_GE(refined_near, 8u);
 }
 
+TEST(LocalisationComponent, PairsByTimestampAcrossLagsAndRestartedSequences) {
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  // All navigation of 300 samples before any tensor (fast pace, compensator lagging): every
+  // sample still pairs.
+  std::size_t paired = 0;
+  for (std::size_t k = 0; k < 300; ++k) EXPECT_FALSE(loc.offerNavigation(st.navigation(k)).no_estimate);
+  for (std::size_t k = 0; k < 300; ++k) paired += loc.offerTensor(st.tensor(k, nullptr)).no_estimate.has_value();
+  EXPECT_EQ(paired, 300u);
+  EXPECT_EQ(loc.historySize(), 300u);
+  // A left-over navigation state of the same sequence but another time does not pair.
+  NavigationInput stale = st.navigation(5);
+  stale.timestamp_ns -= 1'000'000'000;
+  loc.offerNavigation(stale);
+  EXPECT_FALSE(loc.offerTensor(st.tensor(5, nullptr)).no_estimate);  // waits for its partner
+  EXPECT_TRUE(loc.offerNavigation(st.navigation(5)).no_estimate);
+  EXPECT_EQ(loc.historySize(), 301u);
+}
+
 TEST(LocalisationComponent, RefusesOtherArraysStaleCalibrationsAndBadInput) {
   const Stream& st = stream();
   TargetLocaliser loc(settings());

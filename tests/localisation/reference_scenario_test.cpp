@@ -159,6 +159,15 @@ TEST(ReferenceScenario, UncompensatedIsReportedAndWorse) {
     EXPECT_GT(raw.refined.position_error_median_percent,
               comp.refined.position_error_median_percent);
   }
+  // Without the consistency gates every candidate gets a (bad) closed-form estimate.
+  const LocalisationEvaluation ungated =
+      evaluateLocalisation(reference().samples, reference().simulator.geometry(), Calibration{},
+                           LocalisationEvaluationOptions::withoutConsistencyGates());
+  print("uncompensated closed form, ungated", ungated.closed_form);
+  print("uncompensated refined, ungated", ungated.refined);
+  EXPECT_EQ(ungated.closed_form.samples, ungated.closed_form.candidates);
+  EXPECT_GT(ungated.closed_form.position_error_median_percent,
+            10 * comp.closed_form.position_error_median_percent);
 }
 
 TEST(ReferenceScenario, StreamingLocaliserLearnsTheBackgroundFromTheManoeuvre) {

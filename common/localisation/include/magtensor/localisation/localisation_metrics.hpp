@@ -2,6 +2,7 @@
 // Localisation accuracy on simulated data (issue 5): the figures magtensor-eval reports in its
 // JSON `localisation` object. Truth is used only to score, never to estimate.
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +35,15 @@ struct LocalisationEvaluationOptions {
   static LocaliserOptions defaultLocaliser() {
     LocaliserOptions o;
     o.background.fallback_quietest = 50;  // uncompensated data has no near-zero tensor
+    return o;
+  }
+  // The closed form's consistency gates (asymmetric/trace part, field off the dipole plane)
+  // switched off: uncompensated tensors then give error figures instead of refusals (reference
+  // scenario: 119/119 closed-form estimates, median 62 % of range, instead of 35/119 at 58 %).
+  static LocalisationEvaluationOptions withoutConsistencyGates() {
+    LocalisationEvaluationOptions o;
+    o.localiser.closed_form.max_inconsistency = std::numeric_limits<double>::infinity();
+    o.localiser.closed_form.max_field_off_plane = std::numeric_limits<double>::infinity();
     return o;
   }
 };

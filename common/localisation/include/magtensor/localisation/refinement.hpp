@@ -29,7 +29,7 @@ struct RefinementOptions {
   double max_condition = 1e12;     // of the scaled JᵀJ
   double max_range_m = 150.0;      // range gate, from the newest sample's centroid
   double position_box_m = 500.0;   // half-width of the position bounds around the initial value
-  int max_iterations = 100;
+  int max_iterations = 50;        // good windows converge in 11–25 (reference scenario)
   double tolerance = 1e-10;        // Ipopt tol (scaled problem)
   int print_level = 0;             // Ipopt print_level
 };
