@@ -63,6 +63,11 @@ def main():
         print(f"magtensor demo: scenario {scenario}, domain {o.domain}, pace {o.pace}")
         comp = start("compensation", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 20)
+        if os.path.exists(os.path.join(bin_dir, "magtensor-localisation")):
+            loc = start("localisation", "magtensor-localisation", "localisation.xml")
+            loc.wait_log(r"event=tensor_writer_matched", 30)
+        else:
+            loc = None
         applied_from = 0
         version = 0
         for method in methods:
@@ -98,6 +103,11 @@ def main():
                   f"{cal['samples_used']} samples, {cal['solver_status']}, {cal['wall_ms']:.1f} ms")
             print(f"  residual {d['residual_percent']:.3f} % of the uncompensated error, "
                   f"eq. (32) {d['compensated_eq32_percent']:.2f} %, {d['samples']} tensors from DDS")
+            if loc and "localisation" in j and j["localisation"]["estimates"]:
+                lj = j["localisation"]
+                pe = lj["median_position_error_percent_of_range"]
+                print(f"  localisation: {lj['estimates']} target estimates over DDS, {lj['within_60m']} within 60 m, "
+                      f"median position error {pe if pe is None else round(pe, 3)} % of range")
         check(comp.stop() == 0, "compensation did not stop cleanly")
     except LaunchError as e:
         failures.append(str(e))
@@ -132,7 +142,20 @@ def main():
               f"{j['verify']['max_abs_diff_compensated_nT_per_m']:>15.2g}")
     print("(RMS in nT/m; |DDS-offline| = largest difference between a DDS tensor and compensatedTensor() "
           "recomputed offline for the same sample and calibration)")
-    print("Localisation: not part of this demo yet (issue 5).")
+    loc_rows = [(m, j["localisation"]) for m, _, j in results if "localisation" in j and j["localisation"]["estimates"]]
+    if loc_rows:
+        print("\nLocalisation (magtensor-localisation, target estimates recorded from DDS during each survey run; "
+              "error of the estimated dipole position in % of the true range, estimates within 60 m):")
+        print(f"{'method':<24}{'estimates':>10}{'<=60 m':>8}{'median pos. err %':>19}{'median |m| err %':>18}")
+        for m, lj in loc_rows:
+            pe, me = lj["median_position_error_percent_of_range"], lj["median_moment_error_percent"]
+            print(f"{m:<24}{lj['estimates']:>10}{lj['within_60m']:>8}"
+                  f"{'-' if pe is None else format(pe, '.3f'):>19}{'-' if me is None else format(me, '.2f'):>18}")
+    elif loc:
+        print(f"\nLocalisation: magtensor-localisation ran but published no target estimate during the survey "
+              f"runs (its log: {loc.log_path}).")
+    else:
+        print("\nLocalisation: no magtensor-localisation in this build.")
     print(f"\nRecorded data: {o.out}/tensors-METHOD.csv (tensors from DDS), raw-METHOD.csv (raw samples, "
           f"replayable with magtensor-acquisition --source csv), *.log (structured logs of every process)")
     leftovers = zombie_children()

@@ -21,7 +21,10 @@
 #include "magtensor/evaluation/evaluation.hpp"
 #include "magtensor/scenario/scenario_xml.hpp"
 #include "recorder.hpp"
+#include "targetPubSubTypes.h"
 #include "tensorPubSubTypes.h"
+
+#include <algorithm>
 
 namespace magtensor {
 using namespace std::chrono_literals;
@@ -87,6 +90,13 @@ int run(int argc, char** argv) {
 
   Recorder rec;
   std::mutex mutex;
+  struct Estimate {
+    std::uint64_t last_sequence;
+    Vec3 position, moment;
+    double quality;
+  };
+  std::vector<Estimate> estimates;  // target estimates made while recording
+  const std::int64_t start_ns = dds::wallClockNs();
   dds::loadQosProfiles(common.qos_file);
   dds::Counters counters;
   bool met = false;
@@ -115,6 +125,13 @@ int run(int argc, char** argv) {
           counters.received();
           std::lock_guard<std::mutex> l(mutex);
           rec.addTensor(r);
+        });
+    dds::Subscriber<m::TargetEstimate, m::TargetEstimatePubSubType> estimate_reader(
+        participant, common.topic("target_estimate").name, common.topic("target_estimate").profile,
+        [&](const m::TargetEstimate& e, const auto&) {
+          if (e.estimate_timestamp_ns() < start_ns) return;  // history from before this recording
+          std::lock_guard<std::mutex> l(mutex);
+          estimates.push_back({e.last_sequence(), dds::fromMsg(e.position()), dds::fromMsg(e.moment()), e.quality()});
         });
     status.setState(dds::ComponentState::Running, "recording");
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(
@@ -186,6 +203,27 @@ int run(int argc, char** argv) {
          << ",\"offline\":" << scoreJson(scoreCalibration(last, *scenario, samples), scenario->evaluation.score.count)
          << "}";
     }
+  }
+  if (scenario && !scenario->environment.dipoles.empty()) {
+    // Localisation figures of the estimates that crossed DDS: position error in % of the
+    // true range (array centroid at the window's last sample to the dipole), within 60 m.
+    const auto& d = scenario->environment.dipoles.front();
+    std::vector<double> pos_err, mom_err;
+    for (const auto& e : estimates) {
+      if (e.last_sequence >= samples.size()) continue;
+      const double range = (samples[e.last_sequence].truth.centroid_world - d.position).norm();
+      if (range > 60.0) continue;
+      pos_err.push_back(100.0 * (e.position - d.position).norm() / range);
+      mom_err.push_back(100.0 * std::abs(e.moment.norm() - d.moment.norm()) / d.moment.norm());
+    }
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return std::nan("");
+      std::sort(v.begin(), v.end());
+      return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    };
+    js << ",\"localisation\":{\"estimates\":" << estimates.size() << ",\"within_60m\":" << pos_err.size()
+       << ",\"median_position_error_percent_of_range\":" << num(median(pos_err))
+       << ",\"median_moment_error_percent\":" << num(median(mom_err)) << "}";
   }
   if (out_file) js << ",\"out\":" << str(*out_file);
   js << "}";
