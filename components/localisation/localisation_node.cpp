@@ -1,5 +1,6 @@
 #include "localisation_node.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <variant>
 
@@ -134,11 +135,16 @@ m::TargetEstimate toMsg(const TargetEstimateOutput& e) {
   return t;
 }
 
-// Status reasons are short codes: the refusal text up to its first ':'.
+// Status reasons are short codes: the refusal text up to its first ':' or '(', words joined
+// by '_' (e.g. "uncompensated_tensor", "out_of_range", "no_background").
 std::string reasonCode(const std::string& text) {
-  std::string code = text.substr(0, text.find(':'));
-  for (auto& ch : code)
-    if (ch == ' ' || ch == '(' || ch == ')') ch = '_';
+  std::string code;
+  for (char ch : text.substr(0, text.find_first_of(":("))) {
+    const bool word = std::isalnum(static_cast<unsigned char>(ch)) != 0;
+    if (word) code += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    else if (!code.empty() && code.back() != '_') code += '_';
+  }
+  while (!code.empty() && code.back() == '_') code.pop_back();
   return code.substr(0, 60);
 }
 
