@@ -139,16 +139,26 @@ def case_late_compensator(s):
     check(m.group(1) == "1" and m.group(2) == "uniform-field", f"compensator applied {m.group(0)}")
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
-    acq2 = s.acquisition("acquisition-2", "--wait-readers", "2")
+    rec.wait_log(r"event=calibration_received version=1 ", 20)
+    # Identification is done: stop the identifier so the second run is compensated with
+    # version 1 throughout (the compensator keeps what it applied).
+    expect_clean_exit(ident, ident.stop())
+    acq2 = s.acquisition("acquisition-2", "--wait-readers", "1")
     expect_clean_exit(acq2, acq2.wait_exit(60))
     expect_clean_exit(rec, rec.wait_exit(60))
     j = rec.json()
     check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
-    check(j["versions"].get("0", 0) == 0, f"late compensator published invalid tensors: {j['versions']}")
+    check(j["versions"] == {"1": 650}, f"expected every tensor compensated with version 1: {j['versions']}")
     check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
+    # The figures of the DDS tensors equal the offline evaluation's (scoreCalibration, the
+    # function magtensor-eval reports) for the same samples and calibration.
+    dds, off = j["score"]["dds"], j["score"]["offline"]
+    check(dds["samples"] == off["samples"] == 200, f"scored {dds['samples']} DDS tensors, offline {off['samples']}")
+    for k in ("rms_before_nT_per_m", "rms_after_nT_per_m", "residual_percent", "compensated_eq32_percent"):
+        check(abs(dds[k] - off[k]) <= 1e-9 * max(1.0, abs(off[k])), f"{k}: DDS {dds[k]} vs offline {off[k]}")
     expect_clean_exit(comp, comp.stop())
-    expect_clean_exit(ident, ident.stop())
-    print(f"late compensator applied version 1 before any sample; versions {j['versions']}")
+    print(f"late compensator applied version 1 before any sample; versions {j['versions']}; "
+          f"DDS residual {dds['residual_percent']:.4f} % = offline {off['residual_percent']:.4f} %")
 
 
 def case_identifier_takeover(s):
@@ -162,27 +172,32 @@ def case_identifier_takeover(s):
     expect_clean_exit(acq1, acq1.wait_exit(60))
     comp.wait_log(r"event=calibration_applied version=1 method=uniform-field", 30)
     expect_clean_exit(first, first.stop())
+    # The other method's identifier: same compensator, new process, another config.
     second = s.start("identification-sensor-level", "magtensor-identification", "identification-sensor-level.xml")
     second.wait_log(r"event=identifier_ready", 20)
-    rec = s.recorder("recorder", "--timeout-ms", "60000")
-    rec.wait_log(r"event=tensor_writer_matched", 20)
     acq2 = s.acquisition("acquisition-2", "--wait-readers", "2")
     expect_clean_exit(acq2, acq2.wait_exit(60))
     m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=sensor-level "
                          r"kind=\S+ identifier=identification-sensor-level", 30)
     check(int(m.group(1)) == 2, f"takeover calibration has version {m.group(1)}, expected 2 (above 1 in use)")
+    # A survey run after the takeover: every tensor uses the new identifier's calibration.
+    rec = s.recorder("recorder", "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    rec.wait_log(r"event=calibration_received version=2 method=sensor-level", 20)
+    expect_clean_exit(second, second.stop())
+    acq3 = s.acquisition("acquisition-3", "--wait-readers", "1")
+    expect_clean_exit(acq3, acq3.wait_exit(60))
     expect_clean_exit(rec, rec.wait_exit(60))
     j = rec.json()
     check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
-    check(j["versions"].get("1", 0) > 0 and j["versions"].get("2", 0) > 0,
-          f"expected tensors of version 1 then 2: {j['versions']}")
-    check(any(c["version"] == 2 and c["method"] == "sensor-level" for c in j["calibrations"]),
-          f"no sensor-level calibration version 2 received: {j['calibrations']}")
+    check(j["versions"] == {"2": 650}, f"expected every tensor compensated with version 2: {j['versions']}")
+    check(any(c["version"] == 2 and c["method"] == "sensor-level" and c["identifier"] == "identification-sensor-level"
+              for c in j["calibrations"]), f"no sensor-level calibration version 2 received: {j['calibrations']}")
     check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
     check(comp.p.poll() is None, "the compensator was restarted or died")
     expect_clean_exit(comp, comp.stop())
-    expect_clean_exit(second, second.stop())
-    print(f"sensor-level identifier took over: versions {j['versions']}, compensator pid {comp.p.pid} throughout")
+    print(f"sensor-level identifier took over (version 2), compensator pid {comp.p.pid} throughout; "
+          f"residual {j['score']['dds']['residual_percent']:.3f} %")
 
 
 def case_replay_and_stream(s):
