@@ -120,7 +120,8 @@ def main():
         if z:
             problems.append(f"zombie children: {z}")
         time.sleep(0.1)
-        left = zombie_shm(before)
+        # Only this test's domain and the segments its processes mapped (tests run in parallel).
+        left = zombie_shm(before, opts.domain, set().union(*(p.shm_seen for p in procs)) if procs else set())
         for f in left:
             try:
                 os.remove(os.path.join(SHM, f))
