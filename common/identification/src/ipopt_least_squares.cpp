@@ -184,7 +184,7 @@ BoundedSolution solveBoundedLeastSquares(const RankAnalysis& a, const EfBounds& 
     app->Options()->SetStringValue("mu_strategy", "monotone");
     app->Options()->SetNumericValue("mu_init", 1e-6);
   }
-  if (app->Initialize() != Ipopt::Solve_Succeeded)
+  if (app->Initialize("") != Ipopt::Solve_Succeeded)  // "": never read a stray ipopt.opt
     throw IdentificationError("Ipopt failed to initialise");
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   BoundedSolution out;

@@ -133,7 +133,8 @@ ScalarFit scalarCalibration(const std::vector<Vec3>& readings, double h, const M
   Ipopt::SmartPtr<ScalarFitNlp> nlp = new ScalarFitNlp(u, z0);
   auto app = detail::makeIpopt(1e-15, false);
   app->Options()->SetNumericValue("acceptable_tol", 1e-11);
-  if (app->Initialize() != Ipopt::Solve_Succeeded) throw IdentificationError("Ipopt failed to initialise");
+  if (app->Initialize("") != Ipopt::Solve_Succeeded)  // "": never read a stray ipopt.opt
+    throw IdentificationError("Ipopt failed to initialise");
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   ScalarFit fit;
   fit.status = detail::ipoptStatusName(status);
