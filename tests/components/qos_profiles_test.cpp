@@ -159,14 +159,30 @@ TEST_F(QosProfiles, EveryFileLoadsAndEveryProfileResolvesToWhatTheFileStates) {
     for (const auto& s : statedProfiles(f)) {
       SCOPED_TRACE(f + ": " + s.kind + " " + s.name);
       const Resolved r = resolve(s);
-      if (!s.reliability.empty()) EXPECT_EQ(r.reliability, s.reliability);
-      if (!s.durability.empty()) EXPECT_EQ(r.durability, s.durability);
-      if (!s.history_kind.empty()) EXPECT_EQ(r.history_kind, s.history_kind);
-      if (s.depth >= 0) EXPECT_EQ(r.depth, s.depth);
-      if (s.deadline_s >= 0) EXPECT_NEAR(r.deadline_s, s.deadline_s, 1e-9);
-      if (!s.liveliness_kind.empty()) EXPECT_EQ(r.liveliness_kind, s.liveliness_kind);
-      if (s.lease_s >= 0) EXPECT_NEAR(r.lease_s, s.lease_s, 1e-9);
-      if (s.announce_s >= 0) EXPECT_NEAR(r.announce_s, s.announce_s, 1e-9);
+      if (!s.reliability.empty()) {
+        EXPECT_EQ(r.reliability, s.reliability);
+      }
+      if (!s.durability.empty()) {
+        EXPECT_EQ(r.durability, s.durability);
+      }
+      if (!s.history_kind.empty()) {
+        EXPECT_EQ(r.history_kind, s.history_kind);
+      }
+      if (s.depth >= 0) {
+        EXPECT_EQ(r.depth, s.depth);
+      }
+      if (s.deadline_s >= 0) {
+        EXPECT_NEAR(r.deadline_s, s.deadline_s, 1e-9);
+      }
+      if (!s.liveliness_kind.empty()) {
+        EXPECT_EQ(r.liveliness_kind, s.liveliness_kind);
+      }
+      if (s.lease_s >= 0) {
+        EXPECT_NEAR(r.lease_s, s.lease_s, 1e-9);
+      }
+      if (s.announce_s >= 0) {
+        EXPECT_NEAR(r.announce_s, s.announce_s, 1e-9);
+      }
       ++checked;
     }
   }
