@@ -85,11 +85,14 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
 }
 
 namespace {
-std::unique_ptr<SampleSource> openSource(const AcquisitionConfig& c) {
+std::unique_ptr<SampleSource> openSource(const AcquisitionConfig& c, double& rate_hz) {
+  rate_hz = 0.0;  // unknown for replays and streams
   if (c.source == "scenario") {
     ScenarioSourceOptions o;
     o.tag_from_evaluation_plan = c.tag_from_evaluation_plan;
-    return std::make_unique<ScenarioSource>(loadScenarioFile(c.scenario_file), o);
+    const Scenario sc = loadScenarioFile(c.scenario_file);
+    rate_hz = sc.sample_rate_hz;
+    return std::make_unique<ScenarioSource>(sc, o);
   }
   if (c.source == "csv") return LineSource::openFile(c.csv_file);
   if (c.stream == "stdin" || c.stream == "-") return LineSource::openStdin();
@@ -124,6 +127,28 @@ struct AcquisitionNode::Impl {
   dds::Counters counters;
   dds::StatusReporter status;
 
+  // The stream profiles are sized for a rate (deploy/qos/magtensor.xml): a deadline at or below
+  // the sample period would fire on every sample, one above three periods would notice a
+  // stalled source late, and the history must hold at least a second of samples.
+  void checkProfileFitsRate(double rate_hz) {
+    const double period = 1.0 / rate_hz;
+    for (auto* w : {raw.writer(), nav.writer()}) {
+      const auto q = w->get_qos();
+      const auto& d = q.deadline().period;
+      const double deadline = d == eprosima::fastrtps::c_TimeInfinite ? -1.0 : d.seconds + d.nanosec * 1e-9;
+      const std::string what = "topic '" + w->get_topic()->get_name() + "': QoS profile of a " +
+                               std::to_string(rate_hz) + " Hz source";
+      if (deadline <= period || deadline > 3 * period)
+        throw dds::ConfigError(what + " needs a deadline in (" + std::to_string(period) + ", " +
+                               std::to_string(3 * period) + "] s, the profile gives " +
+                               (deadline < 0 ? std::string("none") : std::to_string(deadline) + " s"));
+      if (q.history().kind == eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS && q.history().depth < rate_hz)
+        throw dds::ConfigError(what + " needs a KEEP_LAST depth of at least " + std::to_string(rate_hz) +
+                               " (1 s of samples), the profile gives " + std::to_string(q.history().depth));
+    }
+    dds::infoLog("qos_fits_rate").kv("rate_hz", rate_hz).kv("profile", raw.profile());
+  }
+
   void waitAcks(std::chrono::milliseconds t) {
     raw.waitForAcknowledgments(t);
     nav.waitForAcknowledgments(t);
@@ -139,7 +164,9 @@ AcquisitionNode::~AcquisitionNode() {
 int AcquisitionNode::run() {
   auto& I = *impl_;
   const auto& c = I.config;
-  std::unique_ptr<SampleSource> source = openSource(c);
+  double rate_hz = 0.0;
+  std::unique_ptr<SampleSource> source = openSource(c, rate_hz);
+  if (rate_hz > 0) I.checkProfileFitsRate(rate_hz);
   dds::infoLog("source_opened").kv("source", source->describe()).kv("pace", c.real_time ? "real-time" : "fast");
 
   if (c.wait_for_readers > 0) {

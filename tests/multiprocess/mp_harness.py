@@ -269,7 +269,23 @@ def case_cli_and_config_errors(s):
     s.procs.append(p)
     check(p.wait_exit(20) == 1, "an unknown method was not refused")
     p.wait_log(r"identification method 'magic' unknown; known: .*uniform-field", 5)
-    print("--help of every tool, config and method errors named")
+    # A stream profile sized for another rate is refused, naming topic, rate and deadline.
+    wrong = os.path.join(s.work, "acquisition-100hz.xml")
+    with open(os.path.join(s.cfg, "acquisition.xml")) as f:
+        text = f.read()
+    text = text.replace('qos_file="../qos/magtensor.xml"', f'qos_file="{s.src}/deploy/qos/magtensor.xml"')
+    text = text.replace('scenario="../scenarios/paper.xml"', f'scenario="{s.scenario}"')
+    text = text.replace('<topic role="raw_sample" profile="sensor_10hz"/>', '<topic role="raw_sample" profile="sensor_100hz"/>')
+    check("sensor_100hz" in text, "acquisition.xml no longer names the raw_sample profile")
+    with open(wrong, "w") as f:
+        f.write(text)
+    p = Proc("wrong-rate", [os.path.join(s.bin, "magtensor-acquisition"), "--config", wrong, "--domain", s.domain,
+                            "--pace", "fast"], s.work)
+    s.procs.append(p)
+    check(p.wait_exit(20) == 2, "a profile for another rate was not refused")
+    p.wait_log(r"topic 'magtensor/raw_array_sample': QoS profile of a 10\.0+ Hz source needs a deadline "
+               r"in \(0\.10+, 0\.30+\] s, the profile gives 0\.0250+ s", 5)
+    print("--help of every tool, config, method and QoS-rate errors named")
 
 
 def case_liveliness_of_a_killed_component(s):
