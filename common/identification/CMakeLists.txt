@@ -5,6 +5,7 @@ add_library(magtensor_identification
   src/identify.cpp
   src/input_checks.cpp
   src/rank.cpp
+  src/linearised.cpp
   src/ipopt_least_squares.cpp
   src/ipopt_scalar_fit.cpp
   src/genetic.cpp

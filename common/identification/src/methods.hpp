@@ -6,6 +6,7 @@
 
 #include "magtensor/identification/identify.hpp"
 #include "magtensor/identification/bounded_least_squares.hpp"
+#include "magtensor/identification/bounds.hpp"
 #include "magtensor/identification/linear_problem.hpp"
 
 namespace magtensor::detail {
@@ -34,5 +35,10 @@ std::string describe(const BoundedSolution& solution);
 
 // Fills the rank fields of a Linearised calibration from an analysis.
 void fillRank(Calibration& cal, const RankAnalysis& analysis);
+
+// The E/F methods' common tail: rank analysis, bounded minimum-norm solve (Ipopt), and a
+// Linearised calibration with rank, residual of `problem`, solver status and iterations.
+// The caller sets samples_used.
+Calibration solveLinearised(const LinearProblem& problem, const EfBounds& bounds);
 
 }  // namespace magtensor::detail

@@ -39,23 +39,17 @@ Calibration joint(const IdentificationInput& in) {
 
   LinearProblem problem = manoeuvre_r;
   problem.append(window, window_weight);
-  const RankAnalysis analysis = analyseRank(problem);
-  const BoundedSolution sol = solveBoundedLeastSquares(analysis, bounds);
-
-  Calibration cal;
-  cal.kind = CalibrationKind::Linearised;
-  cal.ef = EfParameters::fromVector(sol.theta);
-  fillRank(cal, analysis);
-  const double ssq = std::pow(manoeuvre.residualRms(sol.theta), 2) * static_cast<double>(manoeuvre.rows()) +
-                     std::pow(window.residualRms(sol.theta), 2) * static_cast<double>(window.rows());
+  Calibration cal = solveLinearised(problem, bounds);
+  const EfVector theta = cal.ef.toVector();
+  const double ssq = std::pow(manoeuvre.residualRms(theta), 2) * static_cast<double>(manoeuvre.rows()) +
+                     std::pow(window.residualRms(theta), 2) * static_cast<double>(window.rows());
   cal.residual_rms = std::sqrt(ssq / static_cast<double>(manoeuvre.rows() + window.rows()));  // unweighted
   cal.samples_used = in.manoeuvre.size() + in.target_window.size();
   char weights[200];
   std::snprintf(weights, sizeof weights,
                 "; block sigmas manoeuvre %.3g, window %.3g nT/m, window rows weighted %.3g",
                 sigma_m, sigma_w, window_weight);
-  cal.solver_status = describe(sol) + weights;
-  cal.iterations = sol.iterations;
+  cal.solver_status += weights;
   return cal;
 }
 

@@ -37,17 +37,8 @@ Calibration seedConstraints(const IdentificationInput& in) {
   requireFinite(in.target_window, "target window");
   const EfBounds bounds = efBounds(in.ranges, in.geometry);
   const LinearProblem problem = seedConstraintRows(in.geometry, in.target_window);
-  const RankAnalysis analysis = analyseRank(problem);
-  const BoundedSolution sol = solveBoundedLeastSquares(analysis, bounds);
-
-  Calibration cal;
-  cal.kind = CalibrationKind::Linearised;
-  cal.ef = EfParameters::fromVector(sol.theta);
-  fillRank(cal, analysis);
-  cal.residual_rms = problem.residualRms(sol.theta);
+  Calibration cal = solveLinearised(problem, bounds);
   cal.samples_used = in.target_window.size();
-  cal.solver_status = describe(sol);
-  cal.iterations = sol.iterations;
   return cal;
 }
 

@@ -32,17 +32,8 @@ Calibration uniformField(const IdentificationInput& in) {
   requireAttitudeVariation(in.manoeuvre, method);
   const EfBounds bounds = efBounds(in.ranges, in.geometry);
   const LinearProblem problem = uniformFieldRows(in.geometry, in.manoeuvre);
-  const RankAnalysis analysis = analyseRank(problem);
-  const BoundedSolution sol = solveBoundedLeastSquares(analysis, bounds);
-
-  Calibration cal;
-  cal.kind = CalibrationKind::Linearised;
-  cal.ef = EfParameters::fromVector(sol.theta);
-  fillRank(cal, analysis);
-  cal.residual_rms = problem.residualRms(sol.theta);
+  Calibration cal = solveLinearised(problem, bounds);
   cal.samples_used = in.manoeuvre.size();
-  cal.solver_status = describe(sol);
-  cal.iterations = sol.iterations;
   return cal;
 }
 
