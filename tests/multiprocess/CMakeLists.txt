@@ -9,7 +9,8 @@ set(mp_cases
   replay_and_stream 113
   cli_and_config_errors 114
   liveliness_of_a_killed_component 115
-  requests_drive_segments 116)
+  requests_drive_segments 116
+  real_time_pacing 117)
 while(mp_cases)
   list(POP_FRONT mp_cases name domain)
   add_test(NAME multiprocess.${name}

@@ -342,7 +342,43 @@ def case_requests_drive_segments(s):
     print(f"start/stop requests delimited {len(manoeuvre)} untagged samples; rank 36 calibration published")
 
 
+def case_real_time_pacing(s):
+    """Paced in real time, samples leave at the scenario rate (a short copy of the reference
+    scenario: 20 manoeuvre + 30 pass samples at 10 Hz = 5 s), and every tensor still arrives."""
+    with open(s.scenario) as f:
+        text = f.read()
+    for old, new in (('name="manoeuvre" samples="400"', 'name="manoeuvre" samples="20"'),
+                     ('name="pass" samples="250"', 'name="pass" samples="30"'),
+                     ('<target_window segment="pass" first="0" count="50"/>',
+                      '<target_window segment="pass" first="0" count="10"/>'),
+                     ('<score segment="pass" first="50" count="200"/>', '<score segment="pass" first="10" count="20"/>')):
+        check(old in text, f"paper.xml changed: no {old}")
+        text = text.replace(old, new)
+    short = os.path.join(s.work, "short.xml")
+    with open(short, "w") as f:
+        f.write(text)
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    rec = s.start("recorder", "magtensor-recorder", "recorder.xml", "--scenario", short, "--timeout-ms", "60000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
+                  "--pace", "real-time", "--wait-readers", "1")
+    acq.wait_log(r"event=state state=running", 20)
+    t0 = time.monotonic()
+    expect_clean_exit(acq, acq.wait_exit(60))
+    elapsed = time.monotonic() - t0
+    # 50 samples at 10 Hz: the last leaves 4.9 s after the first (a lower bound: a loaded
+    # machine can only be slower; the margin covers the log-line latency).
+    check(elapsed >= 4.5, f"50 samples at 10 Hz published in {elapsed:.2f} s: not paced (fast takes ~0.1 s)")
+    expect_clean_exit(rec, rec.wait_exit(60))
+    j = rec.json()
+    check(j["met"] and j["distinct_sequences"] == 50 and j["missing"] == 0, f"incomplete: {j}")
+    expect_clean_exit(comp, comp.stop())
+    print(f"50 samples paced at 10 Hz in {elapsed:.2f} s, 50/50 tensors")
+
+
 CASES = {
+    "real_time_pacing": case_real_time_pacing,
     "liveliness_of_a_killed_component": case_liveliness_of_a_killed_component,
     "requests_drive_segments": case_requests_drive_segments,
     "sequences_and_offline_equality": case_sequences_and_offline_equality,
