@@ -9,7 +9,9 @@ does two runs of the scenario (manoeuvre first, then the target pass):
   2. survey run: the tensors compensated with that calibration are recorded from DDS and scored
      (METHOD §7) by magtensor-recorder, which also recomputes them offline to check they equal
      what compensatedTensor() gives for the same samples.
-The next method's identifier then takes over, without restarting the compensator. Ends by itself; prints the identification results, the compensation figures
+The next method's identifier then takes over, without restarting the compensator. Last, when
+magtensor-localisation is built, a fresh compensator and localiser watch one more run
+(sensor-level identification from its manoeuvre) and the target estimates are recorded from DDS. Ends by itself; prints the identification results, the compensation figures
 measured from the tensors that crossed DDS, and where the recorded data went.
 
 usage: deploy/demo.py [--build DIR] [--methods m1,m2,...] [--pace fast|real-time] [--domain N] [--out DIR]
@@ -59,15 +61,11 @@ def main():
 
     results = []
     failures = []
+    loc_result = None
     try:
         print(f"magtensor demo: scenario {scenario}, domain {o.domain}, pace {o.pace}")
         comp = start("compensation", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 20)
-        if os.path.exists(os.path.join(bin_dir, "magtensor-localisation")):
-            loc = start("localisation", "magtensor-localisation", "localisation.xml")
-            loc.wait_log(r"event=tensor_writer_matched", 30)
-        else:
-            loc = None
         applied_from = 0
         version = 0
         for method in methods:
@@ -103,11 +101,30 @@ def main():
                   f"{cal['samples_used']} samples, {cal['solver_status']}, {cal['wall_ms']:.1f} ms")
             print(f"  residual {d['residual_percent']:.3f} % of the uncompensated error, "
                   f"eq. (32) {d['compensated_eq32_percent']:.2f} %, {d['samples']} tensors from DDS")
-            if loc and "localisation" in j and j["localisation"]["estimates"]:
-                lj = j["localisation"]
-                pe = lj["median_position_error_percent_of_range"]
-                print(f"  localisation: {lj['estimates']} target estimates over DDS, {lj['within_60m']} within 60 m, "
-                      f"median position error {pe if pe is None else round(pe, 3)} % of range")
+        if os.path.exists(os.path.join(bin_dir, "magtensor-localisation")):
+            # Localisation run: fresh compensator and localiser (the localiser learns the background
+            # from the manoeuvre's tensors before any calibration, like a vehicle starting a
+            # mission) while a sensor-level identifier calibrates from that manoeuvre; the target
+            # estimates made during the pass are recorded from DDS.
+            print(f"\n[{time.monotonic() - t0:5.1f} s] localisation run (fresh compensator and localiser, "
+                  f"sensor-level identifier): manoeuvre, then the pass")
+            check(comp.stop() == 0, "compensation did not stop cleanly")
+            comp = start("compensation-localisation-run", "magtensor-compensation", "compensation.xml")
+            comp.wait_log(r"event=state state=running", 20)
+            loc = start("localisation", "magtensor-localisation", "localisation.xml")
+            loc.wait_log(r"event=tensor_writer_matched", 30)
+            ident = start("identification-localisation-run", "magtensor-identification",
+                          "identification-sensor-level.xml", "--name", "identification-sensor-level-2")
+            ident.wait_log(r"event=identifier_ready", 20)
+            rec = start("recorder-localisation", "magtensor-recorder", "recorder.xml", "--scenario", scenario,
+                        "--timeout-ms", str(run_timeout * 1000), "--linger-ms", "2000",
+                        "--out", os.path.join(o.out, "tensors-localisation-run.csv"))
+            rec.wait_log(r"event=tensor_writer_matched", 20)
+            acquisition("acquisition-localisation-run", 2)
+            check(rec.wait_exit(run_timeout) == 0, f"localisation-run recorder failed; log {rec.log_path}")
+            loc_result = rec.json().get("localisation")
+            check(ident.stop() == 0, f"{ident.name} did not stop cleanly")
+            check(loc.stop() == 0, "localisation did not stop cleanly")
         check(comp.stop() == 0, "compensation did not stop cleanly")
     except LaunchError as e:
         failures.append(str(e))
@@ -142,18 +159,15 @@ def main():
               f"{j['verify']['max_abs_diff_compensated_nT_per_m']:>15.2g}")
     print("(RMS in nT/m; |DDS-offline| = largest difference between a DDS tensor and compensatedTensor() "
           "recomputed offline for the same sample and calibration)")
-    loc_rows = [(m, j["localisation"]) for m, _, j in results if "localisation" in j and j["localisation"]["estimates"]]
-    if loc_rows:
-        print("\nLocalisation (magtensor-localisation, target estimates recorded from DDS during each survey run; "
-              "error of the estimated dipole position in % of the true range, estimates within 60 m):")
-        print(f"{'method':<24}{'estimates':>10}{'<=60 m':>8}{'median pos. err %':>19}{'median |m| err %':>18}")
-        for m, lj in loc_rows:
-            pe, me = lj["median_position_error_percent_of_range"], lj["median_moment_error_percent"]
-            print(f"{m:<24}{lj['estimates']:>10}{lj['within_60m']:>8}"
-                  f"{'-' if pe is None else format(pe, '.3f'):>19}{'-' if me is None else format(me, '.2f'):>18}")
-    elif loc:
-        print(f"\nLocalisation: magtensor-localisation ran but published no target estimate during the survey "
-              f"runs (its log: {loc.log_path}).")
+    if loc_result and loc_result["estimates"]:
+        pe, me = loc_result["median_position_error_percent_of_range"], loc_result["median_moment_error_percent"]
+        print(f"\nLocalisation (magtensor-localisation, target estimates recorded from DDS during the pass): "
+              f"{loc_result['estimates']} estimates, {loc_result['within_60m']} within 60 m of the target; "
+              f"median position error {'-' if pe is None else format(pe, '.3f')} % of range, "
+              f"median |m| error {'-' if me is None else format(me, '.2f')} %")
+    elif loc_result is not None:
+        print("\nLocalisation: magtensor-localisation published no target estimate during the localisation run "
+              f"(log: {o.out}/localisation.log).")
     else:
         print("\nLocalisation: no magtensor-localisation in this build.")
     print(f"\nRecorded data: {o.out}/tensors-METHOD.csv (tensors from DDS), raw-METHOD.csv (raw samples, "

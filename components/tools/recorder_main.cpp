@@ -62,7 +62,7 @@ int run(int argc, char** argv) {
                        "Records tensors and calibrations from DDS; verifies them against the offline\n"
                        "computation of a scenario and scores them (METHOD §7). Prints a JSON summary.");
   std::optional<std::string> scenario_file, out_file;
-  std::optional<double> expect, min_version, timeout_ms;
+  std::optional<double> expect, min_version, timeout_ms, linger_ms;
   cli.add("--scenario", "FILE", "scenario the samples were simulated from (verify and score)",
           [&](const std::string& v) { scenario_file = v; });
   cli.add("--expect", "N", "distinct tensor sequences to wait for (default: the scenario's samples)",
@@ -71,6 +71,8 @@ int run(int argc, char** argv) {
           [&](const std::string& v) { min_version = dds::parseNumber(v, "--min-version"); });
   cli.add("--timeout-ms", "T", "give up after T ms (default 60000)",
           [&](const std::string& v) { timeout_ms = dds::parseNumber(v, "--timeout-ms"); });
+  cli.add("--linger-ms", "T", "keep recording T ms after the expectation is met (late target estimates)",
+          [&](const std::string& v) { linger_ms = dds::parseNumber(v, "--linger-ms"); });
   cli.add("--out", "FILE", "write the recorded tensors as CSV", [&](const std::string& v) { out_file = v; });
   if (!cli.parse(argc, argv)) return 0;
   dds::XmlConfig xml(cli.config_file, "recorder");
@@ -155,6 +157,7 @@ int run(int argc, char** argv) {
         break;
       }
     }
+    if (met && linger_ms) dds::Shutdown::waitFor(std::chrono::milliseconds(static_cast<long>(*linger_ms)));
     status.setState(dds::ComponentState::Stopping, met ? "expectation met" : "stopped");
   }
 
