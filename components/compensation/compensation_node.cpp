@@ -3,6 +3,7 @@
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
+#include "magtensor/dds/calibration_intake.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -101,18 +102,10 @@ int CompensationNode::run() {
     auto item = I.queue.popFor(100ms);
     if (!item) continue;
     if (auto* cal = std::get_if<m::Calibration>(&*item)) {
-      Calibration c;
-      try {
-        c = dds::fromMsg(*cal);
-      } catch (const std::exception& e) {
-        I.counters.rejected("calibration_invalid");
-        dds::warnLog("calibration_rejected").kv("reason", "calibration_invalid").kv("detail", e.what());
-        continue;
-      }
-      if (auto rej = I.logic.offer(c, cal->array_id())) {
-        I.counters.rejected(rej->reason);
-        dds::warnLog("calibration_rejected").kv("reason", rej->reason).kv("detail", rej->message);
-      } else {
+      const auto taken = dds::takeCalibration(
+          *cal, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offer(x, id); });
+      if (taken) {
+        const Calibration& c = *taken;
         dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
             .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank);
         I.status.setState(dds::ComponentState::Running,

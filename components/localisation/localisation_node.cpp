@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
+#include "magtensor/dds/calibration_intake.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -234,18 +235,10 @@ int LocalisationNode::run() {
     auto item = I.queue.popFor(100ms);
     if (!item) continue;
     if (auto* cal = std::get_if<m::Calibration>(&*item)) {
-      Calibration c;
-      try {
-        c = dds::fromMsg(*cal);
-      } catch (const std::exception& ex) {
-        I.counters.rejected("calibration_invalid");
-        dds::warnLog("calibration_rejected").kv("reason", "calibration_invalid").kv("detail", ex.what());
-        continue;
-      }
-      if (auto rej = I.logic.offerCalibration(c, cal->array_id())) {
-        I.counters.rejected(rej->reason);
-        dds::warnLog("calibration_rejected").kv("reason", rej->reason).kv("detail", rej->message);
-      } else {
+      const auto taken = dds::takeCalibration(
+          *cal, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offerCalibration(x, id); });
+      if (taken) {
+        const Calibration& c = *taken;
         dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
             .kv("history", I.logic.historySize()).kv("quiet_samples", I.logic.quietSamples());
         I.status.setState(dds::ComponentState::Running,
