@@ -112,12 +112,12 @@ struct AcquisitionNode::Impl {
       : config(std::move(c)),
         participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
                     config.common.participant_profile, config.common.name),
-        raw(participant, config.common.topic("raw_sample").name, config.common.topic("raw_sample").profile),
-        nav(participant, config.common.topic("navigation").name, config.common.topic("navigation").profile),
+        raw(participant, config.common.topic("raw_sample")),
+        nav(participant, config.common.topic("navigation")),
         status(participant, config.common, counters) {
     if (config.publish_truth && config.source == "scenario")
       truth = std::make_unique<dds::Publisher<m::SampleTruth, m::SampleTruthPubSubType>>(
-          participant, config.common.topic("truth").name, config.common.topic("truth").profile);
+          participant, config.common.topic("truth"));
   }
   AcquisitionConfig config;
   dds::Participant participant;

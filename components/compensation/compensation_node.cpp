@@ -70,12 +70,11 @@ struct CompensationNode::Impl {
         logic(config.array.id, Tetrahedron(config.array.positions)),
         participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
                     config.common.participant_profile, config.common.name),
-        tensors(participant, config.common.topic("tensor").name, config.common.topic("tensor").profile),
+        tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters),
-        calibration_reader(participant, config.common.topic("calibration").name,
-                           config.common.topic("calibration").profile,
+        calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
-        raw_reader(participant, config.common.topic("raw_sample").name, config.common.topic("raw_sample").profile,
+        raw_reader(participant, config.common.topic("raw_sample"),
                    [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {}
   CompensationConfig config;
   Compensator logic;

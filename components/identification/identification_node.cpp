@@ -102,23 +102,21 @@ struct IdentificationNode::Impl {
         logic(config.settings),
         participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
                     config.common.participant_profile, config.common.name),
-        calibration_writer(participant, config.common.topic("calibration").name,
-                           config.common.topic("calibration").profile),
+        calibration_writer(participant, config.common.topic("calibration")),
         status(participant, config.common, counters),
-        calibration_reader(participant, config.common.topic("calibration").name, config.common.topic("calibration").profile,
+        calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) {
                              queue.push(Item(VersionSeen{cal.array_id(), cal.version(), "calibration"}));
                            }),
-        request_reader(participant, config.common.topic("calibration_request").name,
-                       config.common.topic("calibration_request").profile,
+        request_reader(participant, config.common.topic("calibration_request"),
                        [this](const m::CalibrationRequest& r, const auto&) { queue.push(Item(r)); }),
-        nav_reader(participant, config.common.topic("navigation").name, config.common.topic("navigation").profile,
+        nav_reader(participant, config.common.topic("navigation"),
                    [this](const m::NavigationState& n, const auto&) { queue.push(Item(n)); }),
-        raw_reader(participant, config.common.topic("raw_sample").name, config.common.topic("raw_sample").profile,
+        raw_reader(participant, config.common.topic("raw_sample"),
                    [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {
     if (config.observe_tensor_versions)
       tensor_reader = std::make_unique<dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType>>(
-          participant, config.common.topic("tensor").name, config.common.topic("tensor").profile,
+          participant, config.common.topic("tensor"),
           [this](const m::TensorSample& t, const auto&) {
             if (t.compensated_valid()) queue.push(Item(VersionSeen{t.array_id(), t.calibration_version(), "tensor"}));
           });

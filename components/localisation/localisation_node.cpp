@@ -158,15 +158,13 @@ struct LocalisationNode::Impl {
         logic(config.settings),
         participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
                     config.common.participant_profile, config.common.name),
-        estimates(participant, config.common.topic("target_estimate").name,
-                  config.common.topic("target_estimate").profile),
+        estimates(participant, config.common.topic("target_estimate")),
         status(participant, config.common, counters),
-        calibration_reader(participant, config.common.topic("calibration").name,
-                           config.common.topic("calibration").profile,
+        calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
-        nav_reader(participant, config.common.topic("navigation").name, config.common.topic("navigation").profile,
+        nav_reader(participant, config.common.topic("navigation"),
                    [this](const m::NavigationState& n, const auto&) { queue.push(Item(n)); }),
-        tensor_reader(participant, config.common.topic("tensor").name, config.common.topic("tensor").profile,
+        tensor_reader(participant, config.common.topic("tensor"),
                       [this](const m::TensorSample& t, const auto&) { queue.push(Item(t)); }) {}
   LocalisationConfig config;
   TargetLocaliser logic;

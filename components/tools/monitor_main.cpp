@@ -35,7 +35,7 @@ int run(int argc, char** argv) {
   dds::loadQosProfiles(common.qos_file);
   dds::Participant participant(common.domain, common.participant_profile, common.name);
   dds::Subscriber<msg::ComponentStatus, msg::ComponentStatusPubSubType> reader(
-      participant, common.topic("status").name, common.topic("status").profile,
+      participant, common.topic("status"),
       [](const msg::ComponentStatus& s, const auto&) {
         auto line = dds::infoLog("component_status");
         line.kv("name", s.component_name().to_string()).kv("host", s.host().to_string()).kv("pid", s.process_id())

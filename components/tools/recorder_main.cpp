@@ -106,14 +106,14 @@ int run(int argc, char** argv) {
     dds::Participant participant(common.domain, common.participant_profile, common.name);
     dds::StatusReporter status(participant, common, counters);
     dds::Subscriber<m::Calibration, m::CalibrationPubSubType> cal_reader(
-        participant, common.topic("calibration").name, common.topic("calibration").profile,
+        participant, common.topic("calibration"),
         [&](const m::Calibration& c, const auto&) {
           dds::infoLog("calibration_received").kv("version", c.version()).kv("method", c.method().to_string());
           std::lock_guard<std::mutex> l(mutex);
           rec.addCalibration(dds::fromMsg(c), c.identifier().to_string());
         });
     dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader(
-        participant, common.topic("tensor").name, common.topic("tensor").profile,
+        participant, common.topic("tensor"),
         [&](const m::TensorSample& t, const auto&) {
           RecordedTensor r;
           r.sequence = t.sequence_number();
@@ -129,7 +129,7 @@ int run(int argc, char** argv) {
           rec.addTensor(r);
         });
     dds::Subscriber<m::TargetEstimate, m::TargetEstimatePubSubType> estimate_reader(
-        participant, common.topic("target_estimate").name, common.topic("target_estimate").profile,
+        participant, common.topic("target_estimate"),
         [&](const m::TargetEstimate& e, const auto&) {
           if (e.estimate_timestamp_ns() < start_ns) return;  // history from before this recording
           std::lock_guard<std::mutex> l(mutex);

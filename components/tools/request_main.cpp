@@ -39,7 +39,7 @@ int run(int argc, char** argv) {
   dds::loadQosProfiles(common.qos_file);
   dds::Participant participant(common.domain, common.participant_profile, common.name);
   dds::Publisher<msg::CalibrationRequest, msg::CalibrationRequestPubSubType> writer(
-      participant, common.topic("calibration_request").name, common.topic("calibration_request").profile);
+      participant, common.topic("calibration_request"));
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(timeout));
   while (writer.matched() < wait_readers) {
     if (dds::Shutdown::waitFor(std::chrono::milliseconds(20)) || std::chrono::steady_clock::now() > until) {

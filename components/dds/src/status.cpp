@@ -51,7 +51,7 @@ std::int64_t nowNs() {
 
 struct StatusReporter::Impl {
   Impl(Participant& p, const ComponentConfig& c, Counters& k)
-      : config(c), counters(k), writer(p, c.topic("status").name, c.topic("status").profile),
+      : config(c), counters(k), writer(p, c.topic("status")),
         host(hostName()) {}
   ComponentConfig config;
   Counters& counters;

@@ -27,6 +27,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "magtensor/dds/config.hpp"
+
 namespace magtensor::dds {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -71,6 +73,8 @@ class Participant {
 template <class T, class PubSubType>
 class Publisher {
  public:
+  Publisher(Participant& p, const TopicSettings& topic)
+      : Publisher(p, topic.name, topic.profile) {}
   Publisher(Participant& p, const std::string& topic_name, const std::string& profile)
       : participant_(p), topic_name_(topic_name), profile_(profile) {
     fdds::Topic* topic = p.topic(topic_name, fdds::TypeSupport(new PubSubType()));
@@ -128,6 +132,9 @@ class Subscriber {
   using Callback = std::function<void(const T&, const fdds::SampleInfo&)>;
   using LivelinessCallback = std::function<void(const fdds::LivelinessChangedStatus&)>;
 
+  Subscriber(Participant& p, const TopicSettings& topic, Callback cb,
+             LivelinessCallback on_liveliness = {})
+      : Subscriber(p, topic.name, topic.profile, std::move(cb), std::move(on_liveliness)) {}
   Subscriber(Participant& p, const std::string& topic_name, const std::string& profile, Callback cb,
              LivelinessCallback on_liveliness = {})
       : participant_(p), topic_name_(topic_name), profile_(profile) {
