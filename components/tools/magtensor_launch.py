@@ -26,9 +26,16 @@ def check(cond, message):
         raise LaunchError(message)
 
 
+LOOPBACK_PARTICIPANT = "magtensor_participant_loopback"
+
+
 class Proc:
     def __init__(self, name, args, workdir):
         self.name = name
+        # Tests and the demo run on one host: keep every DDS process on loopback transports
+        # (deploy/qos/magtensor.xml) so nothing is sent to any other address.
+        if "--config" in args and "--participant-profile" not in args:
+            args = list(args) + ["--participant-profile", LOOPBACK_PARTICIPANT]
         self.args = args
         self.lines = []
         self.cond = threading.Condition()

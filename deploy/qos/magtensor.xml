@@ -8,12 +8,42 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- Loopback-only transports for tests and the one-host demo: shared memory, and UDPv4 bound
+         to 127.0.0.1 only, so no packet (discovery multicast included) leaves this host. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>magtensor_loopback_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>magtensor_loopback_udp</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
     <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host),
          so the processes run on one host or spread over several vehicle computers unchanged.
          The domain id is not part of the profile: each process config sets it. -->
     <participant profile_name="magtensor_participant">
       <rtps>
         <name>magtensor</name>
+      </rtps>
+    </participant>
+
+    <!-- Same, confined to this host (the loopback transports above, built-in transports off):
+         what the tests and the demo use (magtensor_launch.py passes it with
+         --participant-profile), so they never send to any address but loopback. -->
+    <participant profile_name="magtensor_participant_loopback">
+      <rtps>
+        <name>magtensor</name>
+        <userTransports>
+          <transport_id>magtensor_loopback_shm</transport_id>
+          <transport_id>magtensor_loopback_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

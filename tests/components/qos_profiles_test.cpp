@@ -10,6 +10,8 @@
 #include <fstream>
 #include <regex>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
@@ -118,9 +120,10 @@ class QosProfiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     for (const auto& f : qosFiles()) loadQosProfiles(f);
-    // Domain reserved for this test; the participant only hosts the profile look-ups.
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-        201, fdds::PARTICIPANT_QOS_DEFAULT);
+    // Domain reserved for this test; the participant only hosts the profile look-ups, on
+    // loopback transports like every test participant.
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
+        201, "magtensor_participant_loopback");
     ASSERT_NE(participant_, nullptr);
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -195,6 +198,28 @@ TEST_F(QosProfiles, ParticipantProfileResolves) {
                 "magtensor_participant", q),
             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
   EXPECT_EQ(std::string(q.name().c_str()), "magtensor");
+}
+
+// Tests and the demo use this profile: built-in transports off, shared memory and UDPv4 bound to
+// 127.0.0.1 only, so nothing they send can leave the host.
+TEST_F(QosProfiles, LoopbackParticipantProfileUsesOnlyLoopbackTransports) {
+  fdds::DomainParticipantQos q;
+  ASSERT_EQ(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+                "magtensor_participant_loopback", q),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  EXPECT_FALSE(q.transport().use_builtin_transports);
+  ASSERT_EQ(q.transport().user_transports.size(), 2u);
+  int udp = 0, shm = 0;
+  for (const auto& t : q.transport().user_transports) {
+    if (auto* u = dynamic_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(t.get())) {
+      ++udp;
+      EXPECT_EQ(u->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
+    } else if (dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get())) {
+      ++shm;
+    }
+  }
+  EXPECT_EQ(udp, 1);
+  EXPECT_EQ(shm, 1);
 }
 
 // The requirements on the streams, for every rate the file offers.

@@ -198,6 +198,7 @@ std::string CommandLine::help() const {
     << "  --name NAME          component name (status topic key, log lines)\n"
     << "  --domain N           DDS domain id\n"
     << "  --qos FILE           Fast DDS XML profile file\n"
+    << "  --participant-profile NAME  participant profile in that file (e.g. magtensor_participant_loopback)\n"
     << "  --log-level LEVEL    debug, info, warn or error\n"
     << "  --help               this text\n";
   if (!options_.empty()) {
@@ -226,6 +227,7 @@ bool CommandLine::parse(int argc, char** argv) {
     if (a == "--config") config_file = value();
     else if (a == "--name") name = value();
     else if (a == "--qos") qos_file = value();
+    else if (a == "--participant-profile") participant_profile = value();
     else if (a == "--log-level") log_level = value();
     else if (a == "--domain") {
       const double d = parseNumber(value(), "--domain");
@@ -250,6 +252,7 @@ void CommandLine::applyCommon(ComponentConfig& c) const {
   if (name) c.name = *name;
   if (domain) c.domain = *domain;
   if (qos_file) c.qos_file = *qos_file;
+  if (participant_profile) c.participant_profile = *participant_profile;
   if (log_level) c.log_level = *log_level;
 }
 

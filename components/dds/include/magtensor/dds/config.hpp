@@ -102,7 +102,7 @@ class CommandLine {
 
   // Values of the common options (empty/unset when not given).
   std::string config_file;
-  std::optional<std::string> name, qos_file, log_level;
+  std::optional<std::string> name, qos_file, participant_profile, log_level;
   std::optional<int> domain;
   void applyCommon(ComponentConfig& c) const;
 
