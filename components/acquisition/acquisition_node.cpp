@@ -81,6 +81,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
   if (c.source == "csv" && c.csv_file.empty()) throw dds::ConfigError("source=csv needs a file");
   if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  xml.refuseUnread();
   return c;
 }
 

@@ -1,5 +1,6 @@
 #include "compensation_node.hpp"
 
+#include <cmath>
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
@@ -32,8 +33,14 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   const auto* e = xml.child(xml.root(), "compensation", true);
   c.array = dds::readArray(xml, xml.child(e, "array", true), c.common);
   if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
-  if (array_id) c.array.id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
+  if (array_id) {
+    const double id = dds::parseNumber(*array_id, "--array-id");
+    if (id < 0 || id > UINT32_MAX || id != std::floor(id))
+      throw dds::ConfigError("--array-id must be an integer in 0..4294967295, not '" + *array_id + "'");
+    c.array.id = static_cast<std::uint32_t>(id);
+  }
   if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  xml.refuseUnread();
   return c;
 }
 

@@ -34,6 +34,7 @@ EvalOptions parseEvalOptions(const std::vector<std::string>& args) {
       const std::string& v = next();
       try {
         std::size_t used = 0;
+        if (v.empty() || v[0] == '-') throw std::invalid_argument(v);  // stoull would wrap "-1"
         o.seed = std::stoull(v, &used);
         if (used != v.size()) throw std::invalid_argument(v);
       } catch (const std::exception&) {

@@ -56,7 +56,9 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
     s.earth_field_world = Vec3(xml.number(b, "x_nT"), xml.number(b, "y_nT"), xml.number(b, "z_nT"));
   const auto* me = xml.child(e, "method", true);
   s.method = xml.requireAttr(me, "name");
-  s.options.seed = static_cast<std::uint64_t>(xml.integer(me, "seed", 1));
+  const long seed = xml.integer(me, "seed", 1);
+  if (seed < 0) xml.fail(me, "seed must be a non-negative integer");
+  s.options.seed = static_cast<std::uint64_t>(seed);
   const auto* in = xml.child(e, "inputs", true);
   s.use_manoeuvre = xml.boolean(in, "manoeuvre", true);
   s.use_target_window = xml.boolean(in, "target_window", false);
@@ -73,6 +75,7 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
       throw dds::ConfigError("--inputs '" + *inputs + "' names neither manoeuvre nor target_window");
   }
   if (c.idle_ms <= 0) throw dds::ConfigError("idle_ms must be positive");
+  xml.refuseUnread();
   return c;
 }
 

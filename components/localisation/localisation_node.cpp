@@ -89,6 +89,7 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   if (!(s.publish_period_s >= 0.0)) throw dds::ConfigError("publish period must be >= 0 s");
   if (!(lo.closed_form.max_range_m > 0.0) || !(lo.refinement.max_range_m > 0.0))
     throw dds::ConfigError("max_range_m must be positive");
+  xml.refuseUnread();
   return c;
 }
 

@@ -31,6 +31,7 @@ int run(int argc, char** argv) {
   dds::XmlConfig xml(cli.config_file, "monitor");
   auto common = xml.common();
   cli.applyCommon(common);
+  xml.refuseUnread();
   dds::setLogComponent(common.name);
   dds::loadQosProfiles(common.qos_file);
   dds::Participant participant(common.domain, common.participant_profile, common.name);

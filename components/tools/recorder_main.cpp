@@ -78,6 +78,7 @@ int run(int argc, char** argv) {
   dds::XmlConfig xml(cli.config_file, "recorder");
   auto common = xml.common();
   cli.applyCommon(common);
+  xml.refuseUnread();
   dds::setLogComponent(common.name);
   dds::setLogLevel(dds::parseLogLevel(common.log_level));
 

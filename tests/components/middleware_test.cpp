@@ -89,6 +89,43 @@ TEST(ConfigTest, ErrorsNameFileLineAndElement) {
   EXPECT_NE(errorOf("<magtensor_component").find("cannot read config"), std::string::npos);
 }
 
+// What no reader asked for is a typo, not something to ignore: refused with file, line, element.
+std::string unreadErrorOf(const std::string& body) {
+  const auto f = writeConfig("unread.xml", body);
+  std::string message;
+  try {
+    XmlConfig xml(f, "compensation");
+    auto c = xml.common();
+    readArray(xml, xml.child(xml.child(xml.root(), "compensation", true), "array", true), c);
+    xml.refuseUnread();
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  std::filesystem::remove(f);
+  return message;
+}
+
+TEST(ConfigTest, RefusesUnknownElementsAndAttributes) {
+  EXPECT_EQ(unreadErrorOf(kGood), "") << "everything in the good config is read";
+
+  std::string body = kGood;
+  body.replace(body.find("<status"), 7, "<bogus/>\n  <status");
+  const std::string e1 = unreadErrorOf(body);
+  EXPECT_NE(e1.find("unread.xml:5: /magtensor_component/bogus: unknown element <bogus>"), std::string::npos)
+      << e1;
+
+  body = kGood;
+  body.replace(body.find("period_ms"), 9, "period_mss");
+  const std::string e2 = unreadErrorOf(body);
+  EXPECT_NE(e2.find("unread.xml:5: /magtensor_component/status: unknown attribute 'period_mss'"),
+            std::string::npos) << e2;
+
+  body = kGood;
+  body.replace(body.find("<status period_ms=\"250\"/>"), 24, "<log level=\"loud\"/>");
+  EXPECT_NE(unreadErrorOf(body).find("unread.xml:5: /magtensor_component/log:"), std::string::npos)
+      << unreadErrorOf(body);
+}
+
 TEST(CommandLineTest, OverridesAndRefusesUnknownOptions) {
   CommandLine cli("prog", "summary");
   std::string seen;

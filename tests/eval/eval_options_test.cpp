@@ -28,6 +28,8 @@ TEST(EvalOptions, RefusesWithAMessageNamingTheArgument) {
   EXPECT_EQ(message({"--scenario", "s.xml", "--bogus"}), "unknown argument '--bogus'");
   EXPECT_EQ(message({"--scenario", "s.xml", "--seed", "x1"}),
             "--seed: 'x1' is not a non-negative integer");
+  EXPECT_EQ(message({"--scenario", "s.xml", "--seed", "-1"}),
+            "--seed: '-1' is not a non-negative integer");
   EXPECT_TRUE(parseEvalOptions({"--help"}).help);
 }
 

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "magtensor/dds/log.hpp"
 #include "magtensor/scenario/scenario_xml.hpp"
 
 namespace magtensor::dds {
@@ -70,6 +71,7 @@ XmlConfig::XmlConfig(const std::string& path, const std::string& expected_type) 
   const auto* r = doc_.RootElement();
   if (r == nullptr || std::string(r->Name()) != "magtensor_component")
     throw ConfigError(path + ": root element must be <magtensor_component>");
+  markRead(r);
   const std::string type = requireAttr(r, "type");
   if (type != expected_type) fail(r, "type is '" + type + "', this program reads '" + expected_type + "' configs");
 }
@@ -84,11 +86,13 @@ void XmlConfig::fail(const tinyxml2::XMLElement* e, const std::string& problem) 
 const tinyxml2::XMLElement* XmlConfig::child(const tinyxml2::XMLElement* parent, const char* name,
                                              bool required) const {
   const auto* c = parent->FirstChildElement(name);
+  if (c) markRead(c);
   if (!c && required) fail(parent, std::string("missing element <") + name + ">");
   return c;
 }
 
 std::optional<std::string> XmlConfig::attr(const tinyxml2::XMLElement* e, const char* name) const {
+  if (e) read_attributes_.emplace(e, name);
   const char* v = e ? e->Attribute(name) : nullptr;
   if (!v) return std::nullopt;
   return std::string(v);
@@ -141,6 +145,7 @@ ComponentConfig XmlConfig::common() const {
   c.qos_file = c.resolvePath(requireAttr(d, "qos_file"));
   c.participant_profile = attr(d, "participant_profile").value_or(c.participant_profile);
   for (const auto* t = r->FirstChildElement("topic"); t; t = t->NextSiblingElement("topic")) {
+    markRead(t);
     const std::string role = requireAttr(t, "role");
     try {
       defaultTopic(role);
@@ -151,13 +156,36 @@ ComponentConfig XmlConfig::common() const {
   }
   if (const auto* s = child(r, "status", false)) c.status_period_ms = static_cast<int>(integer(s, "period_ms", 1000));
   if (c.status_period_ms <= 0) fail(child(r, "status", true), "period_ms must be positive");
-  if (const auto* l = child(r, "log", false)) c.log_level = attr(l, "level").value_or("info");
+  if (const auto* l = child(r, "log", false)) {
+    c.log_level = attr(l, "level").value_or("info");
+    try {
+      parseLogLevel(c.log_level);
+    } catch (const std::exception& e) {
+      fail(l, e.what());
+    }
+  }
   return c;
+}
+
+void XmlConfig::refuseUnread() const {
+  std::vector<const tinyxml2::XMLElement*> stack{doc_.RootElement()};
+  while (!stack.empty()) {
+    const auto* e = stack.back();
+    stack.pop_back();
+    if (!read_elements_.count(e))
+      fail(e, std::string("unknown element <") + e->Name() + "> (not read by this program)");
+    for (const auto* a = e->FirstAttribute(); a; a = a->Next())
+      if (!read_attributes_.count({e, a->Name()}))
+        fail(e, std::string("unknown attribute '") + a->Name() + "'");
+    for (const auto* c = e->LastChildElement(); c; c = c->PreviousSiblingElement()) stack.push_back(c);
+  }
 }
 
 ArraySettings readArray(const XmlConfig& xml, const tinyxml2::XMLElement* a, const ComponentConfig& common) {
   ArraySettings s;
-  s.id = static_cast<std::uint32_t>(xml.integer(a, "id", 1));
+  const long id = xml.integer(a, "id", 1);
+  if (id < 0 || id > static_cast<long>(UINT32_MAX)) xml.fail(a, "id must be in 0..4294967295");
+  s.id = static_cast<std::uint32_t>(id);
   if (auto sc = xml.attr(a, "scenario")) {
     const std::string path = common.resolvePath(*sc);
     try {
@@ -171,6 +199,7 @@ ArraySettings readArray(const XmlConfig& xml, const tinyxml2::XMLElement* a, con
   }
   bool seen[kSensorCount] = {false, false, false, false};
   for (const auto* e = a->FirstChildElement("sensor"); e; e = e->NextSiblingElement("sensor")) {
+    xml.markRead(e);
     const long i = xml.integer(e, "index", 0);
     if (i < 1 || i > kSensorCount) xml.fail(e, "index must be 1..4");
     if (seen[i - 1]) xml.fail(e, "sensor " + std::to_string(i) + " given twice");
@@ -253,7 +282,15 @@ void CommandLine::applyCommon(ComponentConfig& c) const {
   if (domain) c.domain = *domain;
   if (qos_file) c.qos_file = *qos_file;
   if (participant_profile) c.participant_profile = *participant_profile;
-  if (log_level) c.log_level = *log_level;
+  if (log_level) {
+    try {
+      parseLogLevel(*log_level);
+    } catch (const std::exception& e) {
+      throw ConfigError(std::string("--log-level: ") + e.what());
+    }
+    c.log_level = *log_level;
+  }
+  setLogLevel(parseLogLevel(c.log_level));  // every component honours the configured level
 }
 
 }  // namespace magtensor::dds

@@ -10,6 +10,8 @@
 // Relative paths are relative to the config file. Errors read "<file>:<line>: <element>: <problem>".
 #include <functional>
 #include <map>
+#include <set>
+#include <utility>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -73,9 +75,17 @@ class XmlConfig {
 
   ComponentConfig common() const;
 
+  // Refuses the first element or attribute that no reader asked for (a typo such as
+  // flow_windw="..." must not fall back to a default silently). Call once all is read.
+  void refuseUnread() const;
+  // For readers that walk children themselves instead of calling child().
+  void markRead(const tinyxml2::XMLElement* e) const { read_elements_.insert(e); }
+
  private:
   std::string file_;
   tinyxml2::XMLDocument doc_;
+  mutable std::set<const tinyxml2::XMLElement*> read_elements_;
+  mutable std::set<std::pair<const tinyxml2::XMLElement*, std::string>> read_attributes_;
 };
 
 // Tetrahedron geometry of an array, from <array id="1" scenario="..."/> (nominal sensor
