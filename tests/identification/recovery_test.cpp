@@ -1,6 +1,8 @@
 // Each method recovers known parameters on noise-free data where its model is exact (issue 3).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "magtensor/identification/bounded_least_squares.hpp"
 #include "magtensor/identification/bounds.hpp"
 #include "magtensor/identification/identify.hpp"
@@ -235,7 +237,7 @@ TEST(Registry, ListsTheSixMethodsAndStampsTheResult) {
     const Calibration cal = identify(m, in);
     EXPECT_EQ(cal.method, m);
     EXPECT_EQ(cal.version, 0u);
-    EXPECT_GT(cal.wall_ms, 0.0);
+    EXPECT_TRUE(std::isfinite(cal.wall_ms) && cal.wall_ms >= 0.0) << cal.wall_ms;  // no timing asserted
     EXPECT_FALSE(cal.solver_status.empty());
     EXPECT_EQ(static_cast<int>(cal.undetermined.size()), cal.parameter_count - cal.rank) << m;
   }

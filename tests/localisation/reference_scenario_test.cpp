@@ -151,6 +151,9 @@ TEST(ReferenceScenario, UncompensatedIsReportedAndWorse) {
   // A raw tensor is never near zero (the instrument's own error): the fallback is flagged.
   EXPECT_TRUE(raw.background->fallback);
   EXPECT_EQ(raw.closed_form.candidates, comp.closed_form.candidates);
+  // Worse means refused more often, and less accurate where it still answers.
+  EXPECT_LT(raw.closed_form.samples, comp.closed_form.samples);
+  EXPECT_LT(raw.refined.samples, comp.refined.samples);
   if (raw.closed_form.samples > 0) {
     EXPECT_GT(raw.closed_form.position_error_median_percent,
               comp.closed_form.position_error_median_percent);
