@@ -111,8 +111,7 @@ std::unique_ptr<SampleSource> openSource(const AcquisitionConfig& c, double& rat
 struct AcquisitionNode::Impl {
   explicit Impl(AcquisitionConfig c)
       : config(std::move(c)),
-        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
-                    config.common.participant_profile, config.common.name),
+        participant(config.common),
         raw(participant, config.common.topic("raw_sample")),
         nav(participant, config.common.topic("navigation")),
         status(participant, config.common, counters) {

@@ -75,8 +75,7 @@ struct CompensationNode::Impl {
   explicit Impl(CompensationConfig c)
       : config(std::move(c)),
         logic(config.array.id, Tetrahedron(config.array.positions)),
-        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
-                    config.common.participant_profile, config.common.name),
+        participant(config.common),
         tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),

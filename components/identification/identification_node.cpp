@@ -103,8 +103,7 @@ struct IdentificationNode::Impl {
   explicit Impl(IdentificationConfig c)
       : config(std::move(c)),
         logic(config.settings),
-        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
-                    config.common.participant_profile, config.common.name),
+        participant(config.common),
         calibration_writer(participant, config.common.topic("calibration")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),

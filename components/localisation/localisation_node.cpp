@@ -157,8 +157,7 @@ struct LocalisationNode::Impl {
   explicit Impl(LocalisationConfig c)
       : config(std::move(c)),
         logic(config.settings),
-        participant((dds::loadQosProfiles(config.common.qos_file), config.common.domain),
-                    config.common.participant_profile, config.common.name),
+        participant(config.common),
         estimates(participant, config.common.topic("target_estimate")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),

@@ -33,8 +33,7 @@ int run(int argc, char** argv) {
   cli.applyCommon(common);
   xml.refuseUnread();
   dds::setLogComponent(common.name);
-  dds::loadQosProfiles(common.qos_file);
-  dds::Participant participant(common.domain, common.participant_profile, common.name);
+  dds::Participant participant(common);
   dds::Subscriber<msg::ComponentStatus, msg::ComponentStatusPubSubType> reader(
       participant, common.topic("status"),
       [](const msg::ComponentStatus& s, const auto&) {

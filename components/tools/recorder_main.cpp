@@ -100,11 +100,10 @@ int run(int argc, char** argv) {
   };
   std::vector<Estimate> estimates;  // target estimates made while recording
   const std::int64_t start_ns = dds::wallClockNs();
-  dds::loadQosProfiles(common.qos_file);
   dds::Counters counters;
   bool met = false;
   {
-    dds::Participant participant(common.domain, common.participant_profile, common.name);
+    dds::Participant participant(common);
     dds::StatusReporter status(participant, common, counters);
     dds::Subscriber<m::Calibration, m::CalibrationPubSubType> cal_reader(
         participant, common.topic("calibration"),

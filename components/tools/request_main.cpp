@@ -37,8 +37,7 @@ int run(int argc, char** argv) {
   cli.applyCommon(common);
   xml.refuseUnread();
   dds::setLogComponent(common.name);
-  dds::loadQosProfiles(common.qos_file);
-  dds::Participant participant(common.domain, common.participant_profile, common.name);
+  dds::Participant participant(common);
   dds::Publisher<msg::CalibrationRequest, msg::CalibrationRequestPubSubType> writer(
       participant, common.topic("calibration_request"));
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(timeout));

@@ -39,6 +39,10 @@ Participant::Participant(int domain_id, const std::string& profile, const std::s
   infoLog("participant_created").kv("domain", domain_id).kv("profile", profile);
 }
 
+Participant::Participant(const ComponentConfig& common)
+    : Participant((loadQosProfiles(common.qos_file), common.domain), common.participant_profile,
+                  common.name) {}
+
 Participant::~Participant() {
   // Publishers/Subscribers (writers, readers) are gone by now: they are declared after us.
   if (participant_ == nullptr) return;

@@ -46,6 +46,9 @@ void loadQosProfiles(const std::string& path);
 class Participant {
  public:
   Participant(int domain_id, const std::string& profile, const std::string& component_name);
+  // A component's participant: loads its QoS file, then creates the participant from its
+  // participant profile in its domain.
+  explicit Participant(const ComponentConfig& common);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
