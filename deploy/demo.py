@@ -24,7 +24,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(SOURCE, "components", "tools"))
-from magtensor_launch import SHM, LaunchError, Proc, check, shm_files, zombie_children, zombie_shm  # noqa: E402
+from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
 
 ALL_METHODS = ["seed-constraints", "uniform-field", "joint", "sensor-level", "reference-magnetometer", "ga"]
 
@@ -129,19 +129,7 @@ def main():
     except LaunchError as e:
         failures.append(str(e))
     finally:
-        for p in procs:
-            if p.p.poll() is None:
-                p.p.terminate()
-        for p in procs:
-            try:
-                p.p.wait(10)
-            except Exception:
-                p.p.kill()
-        for f in zombie_shm(shm_before, o.domain, set().union(*(p.shm_seen for p in procs)) if procs else set()):
-            try:
-                os.remove(os.path.join(SHM, f))
-            except OSError:
-                pass
+        failures += stop_and_clean(procs, shm_before, o.domain)[0]
 
     print("\nCompensation measured from the tensors that crossed DDS (reference scenario, "
           "200 scored samples, against G_ideal, METHOD §7):")
@@ -172,9 +160,6 @@ def main():
         print("\nLocalisation: no magtensor-localisation in this build.")
     print(f"\nRecorded data: {o.out}/tensors-METHOD.csv (tensors from DDS), raw-METHOD.csv (raw samples, "
           f"replayable with magtensor-acquisition --source csv), *.log (structured logs of every process)")
-    leftovers = zombie_children()
-    if leftovers:
-        failures.append(f"zombie children {leftovers}")
     print(f"Finished in {time.monotonic() - t0:.1f} s.")
     if failures:
         print("FAILED:", "; ".join(failures))

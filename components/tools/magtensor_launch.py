@@ -177,6 +177,38 @@ def zombie_shm(before, domain=None, owned=None):
     return out
 
 
+def stop_and_clean(procs, shm_before, domain):
+    """Stops every child (SIGTERM, SIGKILL after 10 s), checks for zombies, then removes the
+    shared-memory files of `domain` that our processes left behind (waiting out zombie_shm's
+    2 s age filter first, so fresh leftovers are seen). Returns (problems, removed): what went
+    wrong, and the names of the files removed, for the caller to judge."""
+    problems = []
+    for p in procs:
+        if p.p.poll() is None:
+            p.p.send_signal(signal.SIGTERM)
+    for p in procs:
+        try:
+            p.p.wait(10)
+        except subprocess.TimeoutExpired:
+            problems.append(f"{p.name} ignored SIGTERM; killed")
+            p.p.kill()
+            p.p.wait(5)
+    z = zombie_children()
+    if z:
+        problems.append(f"zombie children: {z}")
+    time.sleep(2.1)  # zombie_shm ignores files younger than 2 s
+    owned = set().union(*(p.shm_seen for p in procs)) if procs else set()
+    removed = zombie_shm(shm_before, domain, owned)
+    for f in removed:
+        try:
+            os.remove(os.path.join(SHM, f))
+        except OSError:
+            pass
+    if zombie_shm(shm_before, domain, owned):
+        problems.append("shared-memory files could not be removed")
+    return problems, removed
+
+
 def zombie_children():
     me = str(os.getpid())
     found = []

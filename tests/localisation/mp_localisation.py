@@ -17,16 +17,13 @@ usage: mp_localisation.py --bin DIR --source DIR --domain N --work DIR
 import argparse
 import os
 import re
-import signal
 import statistics
-import subprocess
 import sys
-import time
 import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
-from magtensor_launch import SHM, LaunchError, Proc, check, shm_files, zombie_children, zombie_shm  # noqa: E402
+from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
 
 
 def scenario_dipole(path):
@@ -106,27 +103,9 @@ def main():
     except LaunchError as e:
         problems.append(str(e))
     finally:
-        for p in procs:
-            if p.p.poll() is None:
-                p.p.send_signal(signal.SIGTERM)
-        for p in procs:
-            try:
-                p.p.wait(10)
-            except subprocess.TimeoutExpired:
-                problems.append(f"{p.name} ignored SIGTERM; killed")
-                p.p.kill()
-                p.p.wait(5)
-        z = zombie_children()
-        if z:
-            problems.append(f"zombie children: {z}")
-        time.sleep(0.1)
         # Only this test's domain and the segments its processes mapped (tests run in parallel).
-        left = zombie_shm(before, opts.domain, set().union(*(p.shm_seen for p in procs)) if procs else set())
-        for f in left:
-            try:
-                os.remove(os.path.join(SHM, f))
-            except OSError:
-                pass
+        stop_problems, left = stop_and_clean(procs, before, opts.domain)
+        problems += stop_problems
         if left:
             problems.append(f"shared-memory files left behind (removed now): {left}")
     if problems:

@@ -11,14 +11,12 @@ usage: mp_harness.py CASE --bin DIR --source DIR --domain N --work DIR
 import argparse
 import os
 import re
-import signal
 import socket
-import subprocess
 import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
-from magtensor_launch import SHM, LaunchError as TestFailure, Proc, check, shm_files, zombie_children, zombie_shm  # noqa: E402,F401
+from magtensor_launch import LaunchError as TestFailure, Proc, check, shm_files, stop_and_clean  # noqa: E402
 
 class Session:
     def __init__(self, opts):
@@ -50,34 +48,11 @@ class Session:
         return r
 
     def cleanup(self):
-        problems = []
-        for p in self.procs:
-            if p.p.poll() is None:
-                p.p.send_signal(signal.SIGTERM)
-        for p in self.procs:
-            try:
-                p.p.wait(10)
-            except subprocess.TimeoutExpired:
-                problems.append(f"{p.name} ignored SIGTERM; killed")
-                p.p.kill()
-                p.p.wait(5)
-        z = zombie_children()
-        if z:
-            problems.append(f"zombie children: {z}")
-        time.sleep(2.1)  # zombie_shm ignores files younger than 2 s
-        owned = set().union(*(p.shm_seen for p in self.procs)) if self.procs else set()
-        leftovers = zombie_shm(self.shm_before, self.opts.domain, owned)
-        for f in leftovers:
-            try:
-                os.remove(os.path.join(SHM, f))
-            except OSError:
-                pass
+        problems, leftovers = stop_and_clean(self.procs, self.shm_before, self.opts.domain)
         if leftovers and not self.expect_leftovers:
             problems.append(f"shared-memory files left behind (removed now): {leftovers}")
         elif leftovers:
             print(f"removed {len(leftovers)} shared-memory files of the killed process")
-        if zombie_shm(self.shm_before, self.opts.domain, owned):
-            problems.append("shared-memory files could not be removed")
         return problems
 
 
