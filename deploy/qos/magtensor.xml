@@ -35,7 +35,7 @@
 
     <!-- Same, confined to this host (the loopback transports above, built-in transports off):
          what the tests and the demo use (magtensor_launch.py passes it with
-         --participant-profile), so they never send to any address but loopback. -->
+         its participant-profile option), so they never send to any address but loopback. -->
     <participant profile_name="magtensor_participant_loopback">
       <rtps>
         <name>magtensor</name>
@@ -44,6 +44,44 @@
           <transport_id>magtensor_loopback_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Vehicle networks without multicast (deploy/hosts/FORMAT.md, discovery mode="unicast"):
+         discovery only on a unicast metatraffic locator (port chosen from the domain and
+         participant id as usual), no multicast locator; the initial peers (every host's
+         address) come from the host manifest, which magtensor-launch passes on (peers option).
+         Participant ids 0..7 are probed at each peer (magtensor's Participant sets that range). -->
+    <participant profile_name="magtensor_participant_unicast">
+      <rtps>
+        <name>magtensor</name>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4/>
+            </locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <participantID>-1</participantID>
+      </rtps>
+    </participant>
+
+    <!-- Discovery through a Fast DDS Discovery Server (`fastdds discovery -i ID -l ADDR -p PORT`,
+         started by magtensor-launch on the host whose manifest says run="true"): this
+         participant is its CLIENT; the server's id and address come from the host manifest
+         (discovery-server option). No multicast is sent. -->
+    <participant profile_name="magtensor_participant_discovery_client">
+      <rtps>
+        <name>magtensor</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <clientAnnouncementPeriod>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </clientAnnouncementPeriod>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 

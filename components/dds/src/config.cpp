@@ -6,7 +6,10 @@
 #include <iostream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "magtensor/dds/log.hpp"
+#include "magtensor/dds/paths.hpp"
 #include "magtensor/scenario/scenario_xml.hpp"
 
 namespace magtensor::dds {
@@ -54,6 +57,70 @@ std::string ComponentConfig::resolvePath(const std::string& path) const {
   if (path.empty() || path == "-" || std::filesystem::path(path).is_absolute() || directory.empty())
     return path;
   return (std::filesystem::path(directory) / path).lexically_normal().string();
+}
+
+std::string localHostName() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0 || buf[0] == '\0') return "unknown";
+  return buf;
+}
+
+namespace {
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+bool isIPv4(const std::string& a) {
+  int parts = 0;
+  std::istringstream in(a);
+  std::string p;
+  while (std::getline(in, p, '.')) {
+    if (p.empty() || p.size() > 3 || p.find_first_not_of("0123456789") != std::string::npos || std::stoi(p) > 255)
+      return false;
+    ++parts;
+  }
+  return parts == 4 && a.back() != '.';
+}
+}  // namespace
+
+std::vector<std::string> parsePeerList(const std::string& text) {
+  auto peers = splitList(text);
+  if (peers.empty()) throw ConfigError("peer list '" + text + "' is empty");
+  for (const auto& p : peers)
+    if (!isIPv4(p)) throw ConfigError("peer '" + p + "' is not an IPv4 address");
+  return peers;
+}
+
+std::vector<DiscoveryServer> parseServerList(const std::string& text) {
+  std::vector<DiscoveryServer> out;
+  for (std::string item : splitList(text)) {
+    DiscoveryServer s;
+    const auto at = item.find('@');
+    if (at != std::string::npos) {
+      const double id = parseNumber(item.substr(0, at), "discovery server id in '" + item + "'");
+      if (id < 0 || id > 255 || id != std::floor(id))
+        throw ConfigError("discovery server id in '" + item + "' must be an integer in 0..255");
+      s.id = static_cast<int>(id);
+      item = item.substr(at + 1);
+    }
+    const auto colon = item.find(':');
+    if (colon != std::string::npos) {
+      const double port = parseNumber(item.substr(colon + 1), "discovery server port in '" + item + "'");
+      if (port < 1 || port > 65535 || port != std::floor(port))
+        throw ConfigError("discovery server port in '" + item + "' must be an integer in 1..65535");
+      s.port = static_cast<int>(port);
+      item = item.substr(0, colon);
+    }
+    if (!isIPv4(item)) throw ConfigError("discovery server address '" + item + "' is not an IPv4 address");
+    s.address = item;
+    out.push_back(s);
+  }
+  if (out.empty()) throw ConfigError("discovery server list '" + text + "' is empty");
+  return out;
 }
 
 double parseNumber(const std::string& text, const std::string& what) {
@@ -156,6 +223,10 @@ ComponentConfig XmlConfig::common() const {
   }
   if (const auto* s = child(r, "status", false)) c.status_period_ms = static_cast<int>(integer(s, "period_ms", 1000));
   if (c.status_period_ms <= 0) fail(child(r, "status", true), "period_ms must be positive");
+  if (const auto* k = child(r, "clock", false)) {
+    c.clock_max_offset_ms = number(k, "max_offset_ms", c.clock_max_offset_ms);
+    if (c.clock_max_offset_ms <= 0) fail(k, "max_offset_ms must be positive");
+  }
   if (const auto* l = child(r, "log", false)) {
     c.log_level = attr(l, "level").value_or("info");
     try {
@@ -229,6 +300,10 @@ std::string CommandLine::help() const {
     << "  --qos FILE           Fast DDS XML profile file\n"
     << "  --participant-profile NAME  participant profile in that file (e.g. magtensor_participant_loopback)\n"
     << "  --log-level LEVEL    debug, info, warn or error\n"
+    << "  --host NAME          host name in status and participant names (default: this computer's)\n"
+    << "  --discovery MODE     profile | multicast | unicast | server (default: the profile's)\n"
+    << "  --peers A,B,...      unicast initial peers (IPv4 addresses), with --discovery unicast\n"
+    << "  --discovery-server [ID@]ADDR[:PORT],...  Discovery Server(s), with --discovery server\n"
     << "  --help               this text\n";
   if (!options_.empty()) {
     s << "\n" << program_ << " options (override the config):\n";
@@ -253,11 +328,27 @@ bool CommandLine::parse(int argc, char** argv) {
       if (i + 1 >= argc) throw ConfigError("option " + a + " needs a value");
       return argv[++i];
     };
-    if (a == "--config") config_file = value();
+    if (a == "--config") config_file = findDataFile(value(), "config");  // installed configs by name
     else if (a == "--name") name = value();
     else if (a == "--qos") qos_file = value();
     else if (a == "--participant-profile") participant_profile = value();
     else if (a == "--log-level") log_level = value();
+    else if (a == "--host") {
+      host = value();
+      if (host->empty() || host->size() > 63) throw ConfigError("--host must be 1..63 characters");
+    } else if (a == "--discovery") {
+      if (!discovery) discovery = DiscoverySettings{};
+      discovery->mode = value();
+      if (discovery->mode != "profile" && discovery->mode != "multicast" && discovery->mode != "unicast" &&
+          discovery->mode != "server")
+        throw ConfigError("--discovery must be profile, multicast, unicast or server, not '" + discovery->mode + "'");
+    } else if (a == "--peers") {
+      if (!discovery) discovery = DiscoverySettings{};
+      discovery->peers = parsePeerList(value());
+    } else if (a == "--discovery-server") {
+      if (!discovery) discovery = DiscoverySettings{};
+      discovery->servers = parseServerList(value());
+    }
     else if (a == "--domain") {
       const double d = parseNumber(value(), "--domain");
       if (d < 0 || d > 232 || d != std::floor(d)) throw ConfigError("--domain must be an integer in 0..232");
@@ -274,6 +365,16 @@ bool CommandLine::parse(int argc, char** argv) {
     }
   }
   if (config_file.empty()) throw ConfigError("--config FILE is required (see --help)");
+  if (discovery) {
+    if (discovery->mode == "unicast" && discovery->peers.empty())
+      throw ConfigError("--discovery unicast needs --peers");
+    if (discovery->mode == "server" && discovery->servers.empty())
+      throw ConfigError("--discovery server needs --discovery-server");
+    if (discovery->mode != "unicast" && !discovery->peers.empty())
+      throw ConfigError("--peers is for --discovery unicast");
+    if (discovery->mode != "server" && !discovery->servers.empty())
+      throw ConfigError("--discovery-server is for --discovery server");
+  }
   return true;
 }
 
@@ -282,6 +383,8 @@ void CommandLine::applyCommon(ComponentConfig& c) const {
   if (domain) c.domain = *domain;
   if (qos_file) c.qos_file = *qos_file;
   if (participant_profile) c.participant_profile = *participant_profile;
+  if (host) c.host = *host;
+  if (discovery) c.discovery = *discovery;
   if (log_level) {
     try {
       parseLogLevel(*log_level);

@@ -2,6 +2,9 @@
 
 #include <set>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+
 #include "magtensor/dds/log.hpp"
 
 namespace magtensor::dds {
@@ -39,9 +42,80 @@ Participant::Participant(int domain_id, const std::string& profile, const std::s
   infoLog("participant_created").kv("domain", domain_id).kv("profile", profile);
 }
 
+namespace {
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+// The participant QoS of a component: its profile, named "component@host" (so DDS tools tell
+// the processes apart), with the discovery addresses of its host manifest added.
+fdds::DomainParticipantQos participantQos(const ComponentConfig& c) {
+  fdds::DomainParticipantQos qos;
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+          c.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("no participant profile '" + c.participant_profile + "' in the loaded QoS file '" +
+                   c.qos_file + "'");
+  qos.name(c.name + "@" + c.host);
+  auto& builtin = qos.wire_protocol().builtin;
+  const auto& d = c.discovery;
+  if (d.mode == "unicast") {
+    if (builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty())
+      throw DdsError("participant profile '" + c.participant_profile +
+                     "' does not disable multicast discovery (needs a metatraffic unicast locator and no "
+                     "multicast locator, e.g. magtensor_participant_unicast) but discovery is unicast");
+    // Each peer at the well-known metatraffic unicast ports of participant ids 0..7
+    // (RTPS: 7400 + 250 * domain + 10 + 2 * id): a host runs at most a handful of components.
+    for (const auto& peer : d.peers)
+      for (std::uint32_t id = 0; id < 8; ++id) {
+        Locator_t l;
+        IPLocator::setIPv4(l, peer);
+        l.port = 7400 + 250 * static_cast<std::uint32_t>(c.domain) + 10 + 2 * id;
+        builtin.initialPeersList.push_back(l);
+      }
+  } else if (d.mode == "server") {
+    if (builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT &&
+        builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT)
+      throw DdsError("participant profile '" + c.participant_profile +
+                     "' is not a Discovery Server client (e.g. magtensor_participant_discovery_client) but "
+                     "discovery is server");
+    for (const auto& s : d.servers) {
+      eprosima::fastdds::rtps::RemoteServerAttributes r;
+      r.ReadguidPrefix(eprosima::fastdds::rtps::DEFAULT_ROS2_SERVER_GUIDPREFIX);
+      r.guidPrefix.value[2] = static_cast<eprosima::fastrtps::rtps::octet>(s.id);  // `fastdds discovery -i ID`
+      Locator_t l;
+      IPLocator::setIPv4(l, s.address);
+      l.port = static_cast<std::uint32_t>(s.port);
+      r.metatrafficUnicastLocatorList.push_back(l);
+      builtin.discovery_config.m_DiscoveryServers.push_back(r);
+    }
+  }
+  return qos;
+}
+}  // namespace
+
 Participant::Participant(const ComponentConfig& common)
-    : Participant((loadQosProfiles(common.qos_file), common.domain), common.participant_profile,
-                  common.name) {}
+    : domain_id_(common.domain), component_(common.name) {
+  loadQosProfiles(common.qos_file);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  participant_ = factory->create_participant(common.domain, participantQos(common));
+  if (participant_ == nullptr)
+    throw DdsError("cannot create a DomainParticipant in domain " + std::to_string(common.domain) +
+                   " from profile '" + common.participant_profile + "' (discovery " + common.discovery.mode + ")");
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create the publisher/subscriber of the participant in domain " +
+                   std::to_string(common.domain));
+  }
+  std::string peers;
+  for (const auto& p : common.discovery.peers) peers += (peers.empty() ? "" : ",") + p;
+  for (const auto& s : common.discovery.servers)
+    peers += (peers.empty() ? "" : ",") + std::to_string(s.id) + "@" + s.address + ":" + std::to_string(s.port);
+  infoLog("participant_created").kv("domain", common.domain).kv("profile", common.participant_profile)
+      .kv("participant", common.name + "@" + common.host).kv("discovery", common.discovery.mode)
+      .kv("peers", peers);
+}
 
 Participant::~Participant() {
   // Publishers/Subscribers (writers, readers) are gone by now: they are declared after us.

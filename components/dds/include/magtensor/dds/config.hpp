@@ -39,6 +39,28 @@ struct TopicSettings {
 TopicSettings defaultTopic(const std::string& role);
 std::vector<std::string> topicRoles();
 
+// How a participant finds the others (set by a host manifest, deploy/hosts/FORMAT.md, or the
+// command line; the profile's own discovery settings when mode is "profile"):
+//   multicast  the profile as is (SPDP multicast);
+//   unicast    the profile (which should disable multicast, magtensor_participant_unicast)
+//              plus one initial peer per address in `peers`;
+//   server     a Discovery Server client (magtensor_participant_discovery_client) of `servers`.
+struct DiscoveryServer {
+  int id = 0;            // server id: its GUID prefix is Fast DDS's default one for this id
+  std::string address;   // IPv4
+  int port = 11811;
+};
+struct DiscoverySettings {
+  std::string mode = "profile";  // profile | multicast | unicast | server
+  std::vector<std::string> peers;
+  std::vector<DiscoveryServer> servers;
+};
+// "10.0.0.1,10.0.0.2" and "0@10.0.0.2:11811,1@..." (id@ and :port optional); throw ConfigError.
+std::vector<std::string> parsePeerList(const std::string& text);
+std::vector<DiscoveryServer> parseServerList(const std::string& text);
+// This computer's name (gethostname), "unknown" when it has none.
+std::string localHostName();
+
 struct ComponentConfig {
   std::string file;            // config file read ("" when none)
   std::string directory;       // its directory, for relative paths
@@ -47,8 +69,11 @@ struct ComponentConfig {
   int domain = 0;
   std::string qos_file;
   std::string participant_profile = "magtensor_participant";
+  std::string host = localHostName();  // host name reported in status and participant names
+  DiscoverySettings discovery;
   std::map<std::string, TopicSettings> topics;  // overrides by role
   int status_period_ms = 1000;
+  double clock_max_offset_ms = 50.0;  // <clock max_offset_ms>: warn when a peer's clock is further off
   std::string log_level = "info";
 
   TopicSettings topic(const std::string& role) const;  // override or default
@@ -112,7 +137,8 @@ class CommandLine {
 
   // Values of the common options (empty/unset when not given).
   std::string config_file;
-  std::optional<std::string> name, qos_file, participant_profile, log_level;
+  std::optional<std::string> name, qos_file, participant_profile, log_level, host;
+  std::optional<DiscoverySettings> discovery;
   std::optional<int> domain;
   void applyCommon(ComponentConfig& c) const;
 
