@@ -8,9 +8,16 @@ add_library(magtensor_dds
   src/participant.cpp
   src/config.cpp
   src/status.cpp
+  src/heartbeat.cpp
+  src/paths.cpp
   src/convert.cpp
   src/process.cpp
 )
 target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_scenario magtensor_core
   tinyxml2::tinyxml2 fastrtps fastcdr Threads::Threads)
+include(GNUInstallDirs)
+# Data files: installed under <prefix>/${CMAKE_INSTALL_DATADIR}/magtensor, found relative to
+# the executable; a build tree falls back to the source tree's deploy/.
+set_source_files_properties(src/paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MAGTENSOR_INSTALL_DATADIR=\"${CMAKE_INSTALL_DATADIR}\";MAGTENSOR_SOURCE_DEPLOY_DIR=\"${MAGTENSOR_SOURCE_DIR}/deploy\"")

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include "magtensor/dds/heartbeat.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
 #include "statusPubSubTypes.h"
@@ -38,21 +39,65 @@ Counters::Snapshot Counters::snapshot() const {
 }
 
 namespace {
-std::string hostName() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
-}
 std::int64_t nowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch()).count();
 }
+
+const char* stateText(magtensor::msg::ComponentState s) {
+  namespace m = magtensor::msg;
+  switch (s) {
+    case m::STATE_STARTING: return "starting";
+    case m::STATE_RUNNING: return "running";
+    case m::STATE_IDLE: return "idle";
+    case m::STATE_ERROR: return "error";
+    case m::STATE_STOPPING: return "stopping";
+  }
+  return "?";
+}
+
+void logPeerEvent(const HeartbeatEvent& e) {
+  // A component depends on the others of its domain: it names the one it lost (and the host).
+  using K = HeartbeatEvent::Kind;
+  if (e.kind == K::Appeared || e.kind == K::State) return;
+  auto line = e.kind == K::Gone ? warnLog(std::string("peer_") + toString(e.kind))
+                                : infoLog(std::string("peer_") + toString(e.kind));
+  line.kv("name", e.name).kv("host", e.host).kv("pid", e.pid).kv("silent_ms", e.silent_ms);
+}
+
+std::int64_t sourceTimestampNs(const eprosima::fastdds::dds::SampleInfo& info) {
+  return static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1000000000LL + info.source_timestamp.nanosec();
+}
 }  // namespace
+
+void reportClockOffset(ClockOffsetCheck& clock, const std::string& host, const std::string& via,
+                       std::int64_t source_ns) {
+  if (source_ns <= 0) return;
+  const double offset_ms = static_cast<double>(nowNs() - source_ns) * 1e-6;
+  const auto r = clock.observe(host, offset_ms);
+  if (r.exceeded)
+    warnLog("clock_offset_high").kv("host", host).kv("via", via).kv("offset_ms", r.offset_ms)
+        .kv("bound_ms", clock.bound_ms()).kv("advice", "synchronise the hosts' clocks (PTP or chrony)");
+  else if (r.first)
+    infoLog("clock_offset").kv("host", host).kv("via", via).kv("offset_ms", r.offset_ms).kv("bound_ms", clock.bound_ms());
+  else if (r.recovered)
+    infoLog("clock_offset_ok").kv("host", host).kv("via", via).kv("offset_ms", r.offset_ms).kv("bound_ms", clock.bound_ms());
+}
 
 struct StatusReporter::Impl {
   Impl(Participant& p, const ComponentConfig& c, Counters& k)
       : config(c), counters(k), writer(p, c.topic("status")),
-        host(hostName()) {}
+        host(c.host),
+        clock(c.clock_max_offset_ms),
+        peers_reader(p, c.topic("status"), [this](const magtensor::msg::ComponentStatus& s, const fdds::SampleInfo& info) {
+          if (s.component_name().to_string() == config.name) return;
+          reportClockOffset(clock, s.host().to_string(), s.component_name().to_string(), sourceTimestampNs(info));
+          for (const auto& e : peers.onStatus(s.component_name().to_string(), s.host().to_string(), s.process_id(),
+                                              stateText(s.state()), s.detail().to_string(),
+                                              static_cast<int>(s.status_period_ms()),
+                                              HeartbeatTracker::Clock::now()))
+            logPeerEvent(e);
+        }) {}
   ComponentConfig config;
   Counters& counters;
   Publisher<magtensor::msg::ComponentStatus, magtensor::msg::ComponentStatusPubSubType> writer;
@@ -61,6 +106,9 @@ struct StatusReporter::Impl {
   ComponentState state = ComponentState::Starting;
   std::string detail;
   std::chrono::steady_clock::time_point last{};
+  HeartbeatTracker peers;
+  ClockOffsetCheck clock;
+  Subscriber<magtensor::msg::ComponentStatus, magtensor::msg::ComponentStatusPubSubType> peers_reader;
 };
 
 StatusReporter::StatusReporter(Participant& p, const ComponentConfig& config, Counters& counters)
@@ -86,6 +134,7 @@ ComponentState StatusReporter::state() const {
 }
 
 void StatusReporter::tick() {
+  for (const auto& e : impl_->peers.check(HeartbeatTracker::Clock::now())) logPeerEvent(e);
   if (std::chrono::steady_clock::now() - impl_->last >= std::chrono::milliseconds(impl_->config.status_period_ms))
     publishNow();
 }
@@ -110,6 +159,7 @@ void StatusReporter::publishNow() {
   s.host(impl_->host.substr(0, 63));
   s.process_id(static_cast<std::int32_t>(getpid()));
   s.timestamp_ns(nowNs());
+  s.status_period_ms(static_cast<std::uint32_t>(impl_->config.status_period_ms));
   s.received(snap.received);
   s.published(snap.published);
   s.rejected(snap.rejected);

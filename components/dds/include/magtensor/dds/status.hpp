@@ -33,6 +33,13 @@ class Counters {
 };
 
 class Participant;
+class ClockOffsetCheck;
+
+// Clock check on a received sample: `source_ns` is its source timestamp (the writer's clock,
+// DDS SampleInfo), compared with this host's clock; logs clock_offset (first sample of a
+// host), clock_offset_high (above the bound: warn), clock_offset_ok (back under it).
+void reportClockOffset(ClockOffsetCheck& clock, const std::string& host, const std::string& via,
+                       std::int64_t source_ns);
 
 class StatusReporter {
  public:
