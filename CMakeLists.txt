@@ -36,3 +36,15 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# cmake --install: programs in <prefix>/bin, the shipped data (configs, QoS, scenarios, host
+# manifests, systemd units) in <prefix>/share/magtensor, where the programs look for it
+# (components/dds/include/magtensor/dds/paths.hpp). Configs name each other relatively
+# (../qos/magtensor.xml), so the same files work in the source tree and installed.
+include(GNUInstallDirs)
+install(TARGETS magtensor-acquisition magtensor-compensation magtensor-identification
+  magtensor-localisation magtensor-recorder magtensor-monitor magtensor-request magtensor-eval
+  magtensor-launch
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY deploy/config deploy/qos deploy/scenarios deploy/hosts deploy/systemd
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/magtensor)

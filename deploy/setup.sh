@@ -3,13 +3,14 @@
 # configures, builds and then runs either the demo or the whole test suite.
 #   bash deploy/setup.sh demo    # the main job
 #   bash deploy/setup.sh test    # every test (what CI runs)
+#   bash deploy/setup.sh three-hosts [multicast|unicast|server]   # the three-host example in namespaces
 # Run as root, or as a user with sudo.
 set -euo pipefail
 
 mode=${1:-}
 case "$mode" in
-  demo|test) ;;
-  *) echo "usage: $0 demo|test" >&2; exit 2 ;;
+  demo|test|three-hosts) ;;
+  *) echo "usage: $0 demo|test|three-hosts [multicast|unicast|server]" >&2; exit 2 ;;
 esac
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -22,6 +23,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   iproute2 procps
+  util-linux tcpdump
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -42,6 +44,11 @@ cmake --build "$build" -j"$jobs"
 
 if [ "$mode" = test ]; then
   exec ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 600
+elif [ "$mode" = three-hosts ]; then
+  # Three network namespaces on a bridge as the sensor, mission and payload computers, each
+  # running its deploy/hosts/three-host*/ manifest under magtensor-launch (needs root).
+  as_root python3 "$here/tests/deployment/netns_harness.py" demo --bin "$build/bin" --source "$here" \
+    --work "$build/three-hosts" --discovery "${2:-multicast}"
 else
   exec "$here/deploy/demo.sh" "$build"
 fi
