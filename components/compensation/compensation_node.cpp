@@ -112,7 +112,9 @@ int CompensationNode::run() {
       if (taken) {
         const Calibration& c = *taken;
         dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
-            .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank);
+            .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank)
+            .kv("samples_used", c.samples_used).kv("segment_gaps", c.segment_gaps)
+            .kv("segment_samples_missing", c.segment_samples_missing);
         I.status.setState(dds::ComponentState::Running,
                           "calibration " + std::to_string(c.version) + " (" + c.method + ")");
       }

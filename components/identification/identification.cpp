@@ -14,6 +14,11 @@ Identifier::Identifier(IdentifierSettings settings)
     throw std::invalid_argument("identifier uses neither the manoeuvre nor the target window");
 }
 
+std::string describe(const SegmentHealth& h) {
+  return std::to_string(h.samples) + " samples, " + std::to_string(h.gaps) + " gaps, " + std::to_string(h.missing) +
+         " missing, longest contiguous run " + std::to_string(h.longest_run);
+}
+
 SegmentKind Identifier::kindOf(const RawSample& s) const {
   if (forced_manoeuvre_) return settings_.use_manoeuvre ? SegmentKind::Manoeuvre : SegmentKind::None;
   if (forced_window_) return settings_.use_target_window ? SegmentKind::TargetWindow : SegmentKind::None;
@@ -27,17 +32,42 @@ void Identifier::endSegment() {
   open_ = SegmentKind::None;
 }
 
+void Identifier::add(std::vector<RawSample>& v, Track& t, const RawSample& s) {
+  if (t.last_sequence && (s.sequence != *t.last_sequence + 1 || t.interrupted)) {
+    // A gap: samples lost (sequence jump) or the stream stalled (idle, counted by onIdle).
+    if (!t.interrupted) ++t.health.gaps;
+    if (s.sequence > *t.last_sequence + 1) t.health.missing += s.sequence - *t.last_sequence - 1;
+    t.run_start = v.size();
+  }
+  t.interrupted = false;
+  v.push_back(s);
+  t.last_sequence = s.sequence;
+  t.health.samples = v.size();
+  if (v.size() - t.run_start > t.health.longest_run) {
+    t.health.longest_run = v.size() - t.run_start;
+    t.longest_begin = t.run_start;
+  }
+}
+
 bool Identifier::onSample(const RawSample& s) {
   if (s.array_id != settings_.array_id) return false;
   const SegmentKind k = kindOf(s);
-  if (k != open_) {
-    endSegment();
-    if (k == SegmentKind::Manoeuvre) manoeuvre_.clear();  // a new segment replaces the old one
-    if (k == SegmentKind::TargetWindow) window_.clear();
+  Track* track = k == SegmentKind::Manoeuvre ? &manoeuvre_track_ : k == SegmentKind::TargetWindow ? &window_track_ : nullptr;
+  // The source restarted (sequence went back): whatever is open is not continued.
+  const bool restarted = track && track->last_sequence && s.sequence <= *track->last_sequence;
+  if (k != open_ || restarted) {
+    const bool resume = k != SegmentKind::None && k == resumable_ && !restarted;
+    if (k != open_) endSegment();
+    if (!resume) {
+      // A new segment replaces the old one of its kind.
+      if (k == SegmentKind::Manoeuvre) manoeuvre_.clear(), manoeuvre_track_ = Track{};
+      if (k == SegmentKind::TargetWindow) window_.clear(), window_track_ = Track{};
+    }
     open_ = k;
   }
-  if (k == SegmentKind::Manoeuvre) manoeuvre_.push_back(s);
-  if (k == SegmentKind::TargetWindow) window_.push_back(s);
+  resumable_ = SegmentKind::None;
+  if (k == SegmentKind::Manoeuvre) add(manoeuvre_, manoeuvre_track_, s);
+  if (k == SegmentKind::TargetWindow) add(window_, window_track_, s);
   return true;
 }
 
@@ -74,6 +104,9 @@ void Identifier::onRequest(Request r) {
     case Request::Reset:
       manoeuvre_.clear();
       window_.clear();
+      manoeuvre_track_ = Track{};
+      window_track_ = Track{};
+      resumable_ = SegmentKind::None;
       open_ = SegmentKind::None;
       segment_ended_ = identify_requested_ = false;
       break;
@@ -83,6 +116,15 @@ void Identifier::onRequest(Request r) {
 void Identifier::onIdle() {
   // A segment opened by a request lasts until its stop request, however long the pause.
   if (forced_manoeuvre_ || forced_window_) return;
+  // The gap is counted now (the segment may never continue); the next sample of the same
+  // segment starts a new run (and adds the sequence numbers skipped meanwhile).
+  Track* t = open_ == SegmentKind::Manoeuvre ? &manoeuvre_track_ : open_ == SegmentKind::TargetWindow ? &window_track_ : nullptr;
+  if (t && !t->interrupted) {
+    ++t->health.gaps;
+    t->interrupted = true;
+    t->refusal_reported = false;
+  }
+  resumable_ = open_;
   endSegment();
 }
 
@@ -91,15 +133,41 @@ void Identifier::observeVersion(std::uint64_t v) { version_ = std::max(version_,
 bool Identifier::shouldIdentify() const {
   if (identify_requested_) return true;
   if (!segment_ended_ || open_ != SegmentKind::None) return false;
-  if (settings_.use_manoeuvre && manoeuvre_.size() < settings_.min_manoeuvre_samples) return false;
-  if (settings_.use_target_window && window_.size() < settings_.min_window_samples) return false;
+  if (settings_.use_manoeuvre && !usable(manoeuvre_, manoeuvre_track_, settings_.min_manoeuvre_samples)) return false;
+  if (settings_.use_target_window && !usable(window_, window_track_, settings_.min_window_samples)) return false;
   return true;
+}
+
+bool Identifier::usable(const std::vector<RawSample>& v, const Track& t, std::size_t minimum) const {
+  if (!t.health.broken()) return v.size() >= minimum;
+  return settings_.min_contiguous_samples > 0 && t.health.longest_run >= settings_.min_contiguous_samples &&
+         t.health.longest_run >= minimum;
+}
+
+std::vector<RawSample> Identifier::usedSamples(const std::vector<RawSample>& v, const Track& t) const {
+  if (!t.health.broken()) return v;
+  return std::vector<RawSample>(v.begin() + static_cast<std::ptrdiff_t>(t.longest_begin),
+                                v.begin() + static_cast<std::ptrdiff_t>(t.longest_begin + t.health.longest_run));
+}
+
+std::vector<std::string> Identifier::takeRefusals() {
+  std::vector<std::string> out;
+  if (open_ != SegmentKind::None || !segment_ended_) return out;
+  auto check = [&](bool used, const std::vector<RawSample>& v, Track& t, std::size_t minimum, const char* what) {
+    if (!used || !t.health.broken() || t.refusal_reported || usable(v, t, minimum)) return;
+    t.refusal_reported = true;
+    out.push_back(std::string(what) + ": broken segment (" + describe(t.health) + "), below the " +
+                  std::to_string(settings_.min_contiguous_samples) + " contiguous samples required: not used");
+  };
+  check(settings_.use_manoeuvre, manoeuvre_, manoeuvre_track_, settings_.min_manoeuvre_samples, "manoeuvre");
+  check(settings_.use_target_window, window_, window_track_, settings_.min_window_samples, "target window");
+  return out;
 }
 
 IdentificationInput Identifier::input() const {
   IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges};
   bool all_attitudes = true;
-  for (const auto& s : manoeuvre_) {
+  for (const auto& s : usedSamples(manoeuvre_, manoeuvre_track_)) {
     in.manoeuvre.push_back(s.raw);
     auto it = attitude_.find(s.sequence);
     if (it == attitude_.end()) all_attitudes = false;
@@ -107,7 +175,7 @@ IdentificationInput Identifier::input() const {
   }
   // Attitudes only when every manoeuvre sample has one (the methods take all or none).
   if (!all_attitudes) in.manoeuvre_attitude.clear();
-  for (const auto& s : window_) in.target_window.push_back(s.raw);
+  for (const auto& s : usedSamples(window_, window_track_)) in.target_window.push_back(s.raw);
   return in;
 }
 
@@ -115,6 +183,13 @@ Calibration Identifier::identifyNow() {
   segment_ended_ = identify_requested_ = false;
   Calibration c = identify(settings_.method, input(), settings_.options);
   c.version = ++version_;
+  // What the calibration was identified from, for its users to judge.
+  for (const auto& [used, t] : {std::pair{settings_.use_manoeuvre, &manoeuvre_track_},
+                                std::pair{settings_.use_target_window, &window_track_}})
+    if (used) {
+      c.segment_gaps += t->health.gaps;
+      c.segment_samples_missing += t->health.missing;
+    }
   return c;
 }
 

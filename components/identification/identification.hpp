@@ -15,6 +15,16 @@ namespace magtensor {
 
 enum class SegmentKind { None, Manoeuvre, TargetWindow };
 
+// How complete a collected segment is.
+struct SegmentHealth {
+  std::size_t samples = 0;       // collected
+  std::size_t gaps = 0;          // sequence jumps and idle periods inside the segment
+  std::size_t missing = 0;       // sequence numbers skipped inside it
+  std::size_t longest_run = 0;   // longest run without a gap
+  bool broken() const { return gaps > 0; }
+};
+std::string describe(const SegmentHealth& h);
+
 enum class Request { StartManoeuvre, StopManoeuvre, StartTargetWindow, StopTargetWindow, IdentifyNow, Reset };
 
 struct IdentifierSettings {
@@ -24,6 +34,10 @@ struct IdentifierSettings {
   bool use_target_window = false;
   std::size_t min_manoeuvre_samples = 10;
   std::size_t min_window_samples = 10;
+  // A segment with a sequence gap or an idle period inside is broken (a link cut, a stall):
+  // it is used only when its longest contiguous run has at least this many samples, and then
+  // only that run. 0: a broken segment is never used.
+  std::size_t min_contiguous_samples = 0;
   SensorVectors positions{};        // nominal sensor positions (body frame, m)
   ErrorRanges ranges;
   std::optional<Vec3> earth_field_world;
@@ -40,7 +54,9 @@ class Identifier {
   bool onSample(const RawSample& s);
   void onNavigation(std::uint64_t sequence, const Quat& attitude);
   void onRequest(Request r);
-  // No sample for a while: the open segment (if any) has ended, unless a request opened it.
+  // No sample for a while: the open segment (if any) has ended, unless a request opened it;
+  // it counts as broken (the stream stopped inside it). Samples of the same kind that follow
+  // without another phase in between continue it (after a link cut).
   void onIdle();
   // A calibration version seen anywhere (calibration topic, tensors): ours will be above it.
   void observeVersion(std::uint64_t version);
@@ -54,19 +70,37 @@ class Identifier {
 
   std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
   std::size_t windowSamples() const { return window_.size(); }
+  SegmentHealth manoeuvreHealth() const { return manoeuvre_track_.health; }
+  SegmentHealth windowHealth() const { return window_track_.health; }
+  // A broken segment that ended and cannot be used, once per segment ("manoeuvre: ..."), for
+  // the component to report; empty when there is none.
+  std::vector<std::string> takeRefusals();
   std::uint64_t lastVersion() const { return version_; }
   const IdentifierSettings& settings() const { return settings_; }
   IdentificationInput input() const;  // what identifyNow() hands to identify()
 
  private:
+  struct Track {
+    SegmentHealth health;
+    std::optional<std::uint64_t> last_sequence;
+    std::size_t run_start = 0, longest_begin = 0;
+    bool interrupted = false;  // idle since the last sample
+    bool refusal_reported = false;
+  };
   SegmentKind kindOf(const RawSample& s) const;
   void endSegment();
+  void add(std::vector<RawSample>& v, Track& t, const RawSample& s);
+  bool usable(const std::vector<RawSample>& v, const Track& t, std::size_t minimum) const;
+  // The samples identification uses: all, or the longest contiguous run of a broken segment.
+  std::vector<RawSample> usedSamples(const std::vector<RawSample>& v, const Track& t) const;
 
   IdentifierSettings settings_;
   Tetrahedron geometry_;
   std::vector<RawSample> manoeuvre_, window_;
   std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
+  Track manoeuvre_track_, window_track_;
   SegmentKind open_ = SegmentKind::None;
+  SegmentKind resumable_ = SegmentKind::None;  // ended by idle: the same kind continues it
   bool forced_manoeuvre_ = false, forced_window_ = false;
   bool segment_ended_ = false, identify_requested_ = false;
   std::uint64_t version_ = 0;

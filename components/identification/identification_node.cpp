@@ -64,7 +64,12 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   s.use_target_window = xml.boolean(in, "target_window", false);
   s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10));
   s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10));
-  if (const auto* seg = xml.child(e, "segments", false)) c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000));
+  if (const auto* seg = xml.child(e, "segments", false)) {
+    c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000));
+    const long mc = xml.integer(seg, "min_contiguous_samples", 0);
+    if (mc < 0) xml.fail(seg, "min_contiguous_samples must be a non-negative integer");
+    s.min_contiguous_samples = static_cast<std::size_t>(mc);
+  }
   if (const auto* v = xml.child(e, "versions", false))
     c.observe_tensor_versions = xml.boolean(v, "observe_tensors", true);
   if (method) s.method = *method;
@@ -139,7 +144,8 @@ struct IdentificationNode::Impl {
   void attempt() {
     const auto& st = config.settings;
     dds::infoLog("identification_started").kv("method", st.method)
-        .kv("manoeuvre_samples", logic.manoeuvreSamples()).kv("window_samples", logic.windowSamples());
+        .kv("manoeuvre_samples", logic.manoeuvreSamples()).kv("window_samples", logic.windowSamples())
+        .kv("manoeuvre", describe(logic.manoeuvreHealth())).kv("window", describe(logic.windowHealth()));
     I_state(dds::ComponentState::Running, "identifying with " + st.method);
     try {
       const Calibration c = logic.identifyNow();
@@ -152,7 +158,8 @@ struct IdentificationNode::Impl {
       dds::infoLog("calibration_published").kv("version", c.version).kv("method", c.method)
           .kv("kind", toString(c.kind)).kv("rank", c.rank).kv("parameter_count", c.parameter_count)
           .kv("undetermined", c.undetermined.size()).kv("residual_rms", c.residual_rms)
-          .kv("samples_used", c.samples_used).kv("solver_status", c.solver_status)
+          .kv("samples_used", c.samples_used).kv("segment_gaps", c.segment_gaps)
+          .kv("segment_samples_missing", c.segment_samples_missing).kv("solver_status", c.solver_status)
           .kv("iterations", c.iterations).kv("wall_ms", c.wall_ms);
       I_state(dds::ComponentState::Running,
               "published calibration " + std::to_string(c.version) + " (" + c.method + ", rank " +
@@ -212,6 +219,11 @@ int IdentificationNode::run() {
     if (!idle_reported && std::chrono::steady_clock::now() - last_sample > std::chrono::milliseconds(I.config.idle_ms)) {
       I.logic.onIdle();
       idle_reported = true;
+    }
+    for (const auto& r : I.logic.takeRefusals()) {
+      I.counters.rejected("segment_broken");
+      dds::warnLog("segment_broken").kv("detail", r);
+      I.status.setState(dds::ComponentState::Running, r);
     }
     // Identify once the queue is drained, so that the whole segment is in.
     if (I.queue.size() == 0 && I.logic.shouldIdentify()) I.attempt();

@@ -144,6 +144,8 @@ msg::Calibration toMsg(const Calibration& c, std::uint32_t array_id, const std::
   m.pinning(c.pinning.substr(0, 511));
   m.residual_rms(c.residual_rms);
   m.samples_used(c.samples_used);
+  m.segment_gaps(static_cast<std::uint32_t>(c.segment_gaps));
+  m.segment_samples_missing(c.segment_samples_missing);
   m.solver_status(c.solver_status.substr(0, 511));
   m.iterations(c.iterations);
   m.wall_ms(c.wall_ms);
@@ -172,6 +174,8 @@ Calibration fromMsg(const msg::Calibration& m) {
   c.pinning = m.pinning().to_string();
   c.residual_rms = m.residual_rms();
   c.samples_used = m.samples_used();
+  c.segment_gaps = m.segment_gaps();
+  c.segment_samples_missing = m.segment_samples_missing();
   c.solver_status = m.solver_status().to_string();
   c.iterations = m.iterations();
   c.wall_ms = m.wall_ms();

@@ -30,6 +30,8 @@ struct Calibration {
   std::string pinning;                              // how undetermined combinations were fixed
   double residual_rms = 0.0;                        // RMS of the fit residual (nT/m or nT)
   std::size_t samples_used = 0;
+  std::size_t segment_gaps = 0;             // gaps inside the segments it came from (0: complete)
+  std::size_t segment_samples_missing = 0;  // sequence numbers lost inside them
   std::string solver_status;
   int iterations = 0;
   double wall_ms = 0.0;
