@@ -132,6 +132,22 @@ void TargetLocaliser::refreshBackground() {
 
 LocalisationStep TargetLocaliser::process(const TensorInput& t, const NavigationInput& n) {
   LocalisationStep step;
+  if (last_processed_ && (t.sequence <= last_processed_->first || t.source_timestamp_ns <= last_processed_->second)) {
+    // The source started again: its times no longer follow ours. Forget the publication time
+    // (else nothing is due until the new times pass the old ones), the window and the target;
+    // keep the calibration and the background (same instrument, same place).
+    step.source_restarted = "sequence " + std::to_string(last_processed_->first) + " -> " +
+                            std::to_string(t.sequence) + ", source time went back " +
+                            std::to_string((last_processed_->second - t.source_timestamp_ns) / 1000000) + " ms";
+    last_published_ns_.reset();
+    window_ids_.clear();
+    localiser_.resetWindow();
+    if (had_estimate_) {
+      ++target_id_;
+      had_estimate_ = false;
+    }
+  }
+  last_processed_ = {t.sequence, t.source_timestamp_ns};
   if (const auto raw = rawReadings(t)) {
     history_.push_back(Stored{t.sequence, t.source_timestamp_ns, n.pose, *raw});
     while (history_.size() > settings_.history_samples) history_.pop_front();

@@ -80,6 +80,7 @@ struct LocalisationStep {
   std::optional<TargetEstimateOutput> publish;
   std::optional<LocalisationRejection> rejected;  // input refused (wrong array, not finite, ...)
   std::optional<std::string> no_estimate;         // sample processed, no estimate (reason)
+  std::optional<std::string> source_restarted;    // the source started again (what was reset)
 };
 
 class TargetLocaliser {
@@ -123,6 +124,9 @@ class TargetLocaliser {
   std::uint32_t target_id_ = 1;
   bool had_estimate_ = false;
   std::optional<std::int64_t> last_published_ns_;
+  // Last tensor processed: a sequence or source time going backwards is a restarted source
+  // (acquisition restarted, file replayed), not an old sample.
+  std::optional<std::pair<std::uint64_t, std::int64_t>> last_processed_;
 };
 
 }  // namespace magtensor

@@ -179,6 +179,7 @@ struct LocalisationNode::Impl {
   std::string last_no_estimate;
 
   void handle(const LocalisationStep& step) {
+    if (step.source_restarted) dds::warnLog("source_restarted").kv("detail", *step.source_restarted);
     if (step.rejected) {
       counters.rejected(step.rejected->reason);
       dds::warnLog("input_rejected").kv("reason", step.rejected->reason).kv("detail", step.rejected->message);
