@@ -60,13 +60,83 @@ TEST(IdentifierTest, IdentifiesWhenTheManoeuvreSegmentEnds) {
   EXPECT_EQ(id.windowSamples(), 0u) << "target window not configured";
 }
 
-TEST(IdentifierTest, IdleEndsAnOpenSegment) {
+TEST(IdentifierTest, IdleEndsAnOpenSegmentAsBroken) {
+  // The stream went quiet inside the manoeuvre (a link cut, a stall): not a complete segment.
   Identifier id(settings(true, false));
   std::uint64_t seq = 0;
   feed(id, Phase::CalibrationManoeuvre, 4, seq);
   EXPECT_FALSE(id.shouldIdentify());
   id.onIdle();
-  EXPECT_TRUE(id.shouldIdentify());
+  EXPECT_FALSE(id.shouldIdentify());
+  EXPECT_EQ(id.manoeuvreHealth().gaps, 1u);
+  const auto refusals = id.takeRefusals();
+  ASSERT_EQ(refusals.size(), 1u);
+  EXPECT_NE(refusals[0].find("manoeuvre: broken segment (4 samples, 1 gaps, 0 missing"), std::string::npos) << refusals[0];
+  EXPECT_TRUE(id.takeRefusals().empty()) << "reported once";
+  // With a minimum of contiguous samples configured and met, the run is used.
+  auto st = settings(true, false);
+  st.min_contiguous_samples = 4;
+  Identifier ok(st);
+  seq = 0;
+  feed(ok, Phase::CalibrationManoeuvre, 4, seq);
+  ok.onIdle();
+  EXPECT_TRUE(ok.shouldIdentify());
+}
+
+TEST(IdentifierTest, LostSamplesBreakASegmentAndOnlyTheLongestRunIsUsed) {
+  auto st = settings(true, false);
+  st.min_contiguous_samples = 6;
+  Identifier id(st);
+  std::uint64_t seq = 0;
+  feed(id, Phase::CalibrationManoeuvre, 5, seq);
+  seq += 7;  // seven samples lost on the way
+  feed(id, Phase::CalibrationManoeuvre, 8, seq);
+  id.onIdle();  // the cut also stalled the stream...
+  seq += 3;
+  feed(id, Phase::CalibrationManoeuvre, 4, seq);  // ...which resumes in the same manoeuvre
+  feed(id, Phase::Survey, 1, seq);
+  const SegmentHealth h = id.manoeuvreHealth();
+  EXPECT_EQ(h.samples, 17u);
+  EXPECT_EQ(h.gaps, 2u);
+  EXPECT_EQ(h.missing, 10u);
+  EXPECT_EQ(h.longest_run, 8u);
+  ASSERT_TRUE(id.shouldIdentify());
+  const auto in = id.input();
+  ASSERT_EQ(in.manoeuvre.size(), 8u);
+  EXPECT_EQ(in.manoeuvre.front()[0].x(), 20000 + 12);  // the run after the first loss
+  // Below the minimum: nothing is identified from it, and the identifier says why.
+  st.min_contiguous_samples = 9;
+  Identifier strict(st);
+  seq = 0;
+  feed(strict, Phase::CalibrationManoeuvre, 5, seq);
+  seq += 7;
+  feed(strict, Phase::CalibrationManoeuvre, 8, seq);
+  feed(strict, Phase::Survey, 1, seq);
+  EXPECT_FALSE(strict.shouldIdentify());
+  EXPECT_EQ(strict.takeRefusals().size(), 1u);
+}
+
+TEST(IdentifierTest, ACalibrationCarriesItsSegmentsGaps) {
+  const Scenario sc = loadScenarioFile(kPaper);
+  auto st = settings(true, false);
+  st.positions = sc.nominalPositions();
+  st.ranges = sc.error_ranges;
+  st.earth_field_world = sc.environment.earth_field;
+  st.min_contiguous_samples = 100;
+  Identifier id(st);
+  ScenarioSource src(sc);
+  for (std::size_t k = 1;; ++k) {
+    auto r = src.next(std::chrono::milliseconds(0));
+    if (r.status == SampleSource::Status::End) break;
+    if (k > 150 && k <= 160) continue;  // ten manoeuvre samples lost
+    id.onSample(r.sample.sample);
+    if (id.shouldIdentify()) break;
+  }
+  ASSERT_TRUE(id.shouldIdentify());
+  const Calibration c = id.identifyNow();
+  EXPECT_EQ(c.segment_gaps, 1u);
+  EXPECT_EQ(c.segment_samples_missing, 10u);
+  EXPECT_EQ(c.samples_used, 240u);  // the longest run: samples 161..400
 }
 
 TEST(IdentifierTest, WaitsForEveryConfiguredInputAndTheMinimumCounts) {

@@ -125,6 +125,31 @@ TEST(LocalisationComponent, PairsByTimestampAcrossLagsAndRestartedSequences) {
   EXPECT_EQ(loc.historySize(), 301u);
 }
 
+TEST(LocalisationComponent, ASourceRestartIsNotMistakenForOldSamples) {
+  // The acquisition restarts (or a recording is replayed): sequences and source times start
+  // again. The second run must be localised like the first, not ignored until its times pass
+  // the first run's last publication.
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  const std::size_t manoeuvre = st.scenario.segment("manoeuvre").samples;
+  std::size_t published[2] = {0, 0}, restarts[2] = {0, 0};
+  for (int run = 0; run < 2; ++run)
+    for (std::size_t k = 0; k < st.samples.size(); ++k) {
+      if (run == 0 && k == manoeuvre) {
+        ASSERT_FALSE(loc.offerCalibration(st.calibration, st.scenario.array_id));
+      }
+      const Calibration* cal = run == 0 && k < manoeuvre ? nullptr : &st.calibration;
+      loc.offerNavigation(st.navigation(k));
+      const LocalisationStep step = loc.offerTensor(st.tensor(k, cal));
+      published[run] += step.publish.has_value();
+      restarts[run] += step.source_restarted.has_value();
+    }
+  EXPECT_EQ(restarts[0], 0u);
+  EXPECT_EQ(restarts[1], 1u);  // reported once, at the first sample of the second run
+  ASSERT_GE(published[0], 10u);
+  EXPECT_EQ(published[1], published[0]);
+}
+
 TEST(LocalisationComponent, RefusesOtherArraysStaleCalibrationsAndBadInput) {
   const Stream& st = stream();
   TargetLocaliser loc(settings());

@@ -1,0 +1,23 @@
+# Deployment: host manifests, heartbeat tracking, systemd units (no DDS traffic), and the
+# multi-host tests (three network namespaces on a bridge, as root; skipped with a message
+# where namespaces cannot be made: exit code 77).
+magtensor_add_gtest(deployment_test SOURCES deployment_test.cpp
+  LIBS magtensor_launch_logic magtensor_dds LABELS deployment)
+add_dependencies(deployment_test magtensor-launch magtensor-acquisition magtensor-compensation
+  magtensor-identification magtensor-localisation magtensor-recorder magtensor-monitor)
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(name pipeline_multicast pipeline_unicast pipeline_discovery_server kill_compensator
+             monitor_names_dead_host link_cut)
+  add_test(NAME multihost.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/netns_harness.py ${name}
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(multihost.${name} PROPERTIES TIMEOUT 300 LABELS "multihost" SKIP_RETURN_CODE 77)
+endforeach()
+
+# cmake --install into a scratch prefix; the installed programs find their files there.
+add_test(NAME deployment.install
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-prefix
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(deployment.install PROPERTIES TIMEOUT 120 LABELS deployment)
