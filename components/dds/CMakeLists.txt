@@ -6,6 +6,7 @@ add_library(magtensor_dds
   src/log.cpp
   src/shutdown.cpp
   src/participant.cpp
+  src/events.cpp
   src/config.cpp
   src/status.cpp
   src/convert.cpp

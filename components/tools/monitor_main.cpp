@@ -1,5 +1,5 @@
 // magtensor-monitor: watches the status topic. Logs every component's status and every
-// liveliness change (the status profile's 3 s lease: a dead component is reported within it).
+// liveliness change and the QoS-event counters each component reports (the status profile's 3 s lease: a dead component is reported within it).
 // Runs until SIGINT/SIGTERM, or --duration-ms.
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/log.hpp"
@@ -42,6 +42,11 @@ int run(int argc, char** argv) {
             .kv("state", stateName(s.state())).kv("received", s.received()).kv("published", s.published())
             .kv("rejected", s.rejected()).kv("detail", s.detail().to_string());
         for (const auto& r : s.reject_reasons()) line.kv("rejected." + r.reason().to_string(), r.count());
+        line.kv("deadline_missed", s.deadline_missed()).kv("liveliness_changed", s.liveliness_changed())
+            .kv("incompatible_qos", s.incompatible_qos()).kv("sample_lost", s.sample_lost())
+            .kv("sample_rejected", s.sample_rejected()).kv("queue_dropped", s.queue_dropped());
+        for (const auto& e : s.qos_events())
+          line.kv("qos." + e.kind().to_string() + "[" + e.topic().to_string() + "]", e.count());
       },
       [](const eprosima::fastdds::dds::LivelinessChangedStatus& l) {
         dds::infoLog("liveliness_changed").kv("alive", l.alive_count).kv("not_alive", l.not_alive_count)

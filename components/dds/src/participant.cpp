@@ -1,6 +1,12 @@
 #include "magtensor/dds/participant.hpp"
 
 #include <set>
+#include <sstream>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include "magtensor/dds/log.hpp"
 
@@ -21,10 +27,168 @@ void loadQosProfiles(const std::string& path) {
   infoLog("qos_profiles_loaded").kv("file", path);
 }
 
+namespace rtps = eprosima::fastrtps::rtps;
+
+// Remote participants and endpoints as discovered: only to name the remote side of a QoS
+// event (an incompatible endpoint is never matched, so discovery is the only place it shows).
+struct Participant::Discovery : fdds::DomainParticipantListener {
+  void on_participant_discovery(fdds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> l(mutex);
+    const auto& prefix = info.info.m_guid.guidPrefix;
+    if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+        info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
+      names.erase(prefix);
+    else
+      names[prefix] = info.info.m_participantName.to_string();
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    endpoint(writers, info.info.topicName().to_string(), info.info.guid(),
+             info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
+    endpoint(readers, info.info.topicName().to_string(), info.info.guid(),
+             info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
+  }
+  void endpoint(std::map<std::string, std::set<rtps::GUID_t>>& m, const std::string& topic, const rtps::GUID_t& g,
+                bool removed) {
+    std::lock_guard<std::mutex> l(mutex);
+    if (removed) m[topic].erase(g);
+    else m[topic].insert(g);
+  }
+  mutable std::mutex mutex;
+  std::map<rtps::GuidPrefix_t, std::string> names;
+  std::map<std::string, std::set<rtps::GUID_t>> writers, readers;  // by topic
+};
+
+std::string Participant::describeRemote(const rtps::GUID_t& guid) const {
+  std::ostringstream o;
+  o << guid;
+  std::lock_guard<std::mutex> l(discovery_->mutex);
+  auto it = discovery_->names.find(guid.guidPrefix);
+  if (it != discovery_->names.end()) o << " (" << it->second << ")";
+  return o.str();
+}
+
+std::string Participant::unmatchedRemotes(const std::string& topic, bool writers,
+                                          const std::set<rtps::GUID_t>& matched) const {
+  std::vector<rtps::GUID_t> found;
+  {
+    std::lock_guard<std::mutex> l(discovery_->mutex);
+    const auto& m = writers ? discovery_->writers : discovery_->readers;
+    auto it = m.find(topic);
+    if (it != m.end())
+      for (const auto& g : it->second)
+        if (!matched.count(g)) found.push_back(g);
+  }
+  std::string out;
+  for (const auto& g : found) out += (out.empty() ? "" : ", ") + describeRemote(g);
+  return out.empty() ? "not yet discovered" : out;
+}
+
+int Participant::readerHistoryDepth(const std::string& profile) {
+  fdds::DataReaderQos q;
+  if (subscriber_->get_datareader_qos_from_profile(profile, q) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("no data_reader profile '" + profile + "' in the loaded QoS files");
+  return q.history().kind == fdds::KEEP_LAST_HISTORY_QOS ? q.history().depth : q.resource_limits().max_samples;
+}
+
+namespace detail {
+
+EndpointEvents::EndpointEvents(Participant& p, std::string topic, bool writer)
+    : participant_(p),
+      topic_(std::move(topic)),
+      writer_(writer),
+      deadline_(writer ? QosEvent::OfferedDeadlineMissed : QosEvent::RequestedDeadlineMissed, topic_),
+      liveliness_lost_(QosEvent::LivelinessLost, topic_, std::chrono::seconds(1)),
+      lost_(QosEvent::SampleLost, topic_, std::chrono::seconds(1)),
+      rejected_(QosEvent::SampleRejected, topic_, std::chrono::seconds(1)),
+      ack_(QosEvent::AckTimeout, topic_) {}
+
+void EndpointEvents::matched(const fdds::InstanceHandle_t& remote, int change) {
+  const rtps::GUID_t g = rtps::iHandle2GUID(remote);
+  std::lock_guard<std::mutex> l(mutex_);
+  if (change > 0) matched_.insert(g);
+  if (change < 0) matched_.erase(g);
+}
+
+int EndpointEvents::matchedCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return static_cast<int>(matched_.size());
+}
+
+std::string EndpointEvents::matchedRemotes() const {
+  std::set<rtps::GUID_t> m;
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    m = matched_;
+  }
+  std::string out;
+  for (const auto& g : m) out += (out.empty() ? "" : ", ") + participant_.describeRemote(g);
+  return out.empty() ? "none matched" : out;
+}
+
+void EndpointEvents::deadlineMissed(std::uint32_t n) {
+  if (deadline_.open()) {  // inside an episode: count only (no string building per period)
+    participant_.events().add(writer_ ? QosEvent::OfferedDeadlineMissed : QosEvent::RequestedDeadlineMissed,
+                              topic_, n);
+    return;
+  }
+  deadline_.event(participant_.events(), n, {{writer_ ? "readers" : "writers", matchedRemotes()}});
+}
+
+void EndpointEvents::incompatible(const fdds::IncompatibleQosStatus& s) {
+  // One event per refused remote endpoint: each is logged.
+  const QosEvent kind = writer_ ? QosEvent::OfferedIncompatibleQos : QosEvent::RequestedIncompatibleQos;
+  std::set<rtps::GUID_t> m;
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    m = matched_;
+  }
+  participant_.events().add(kind, topic_, s.total_count_change);
+  warnLog(toString(kind)).kv("topic", topic_).kv("policy", qosPolicyName(s.last_policy_id))
+      .kv("count", s.total_count).kv("remote", participant_.unmatchedRemotes(topic_, !writer_, m));
+}
+
+void EndpointEvents::livelinessLost(std::uint32_t n) {
+  liveliness_lost_.event(participant_.events(), n, {{"readers", matchedRemotes()}});
+}
+
+void EndpointEvents::livelinessChanged(const fdds::LivelinessChangedStatus& s) {
+  const std::string remote = participant_.describeRemote(rtps::iHandle2GUID(s.last_publication_handle));
+  if (s.not_alive_count_change > 0) {
+    participant_.events().add(QosEvent::LivelinessChanged, topic_, static_cast<std::uint64_t>(s.not_alive_count_change));
+    warnLog("writer_not_alive").kv("topic", topic_).kv("remote", remote).kv("alive", s.alive_count)
+        .kv("not_alive", s.not_alive_count);
+  } else if (s.alive_count_change > 0 && s.not_alive_count_change < 0) {
+    infoLog("writer_alive_again").kv("topic", topic_).kv("remote", remote).kv("alive", s.alive_count)
+        .kv("not_alive", s.not_alive_count);
+  }
+}
+
+void EndpointEvents::sampleLost(std::uint32_t n) {
+  lost_.event(participant_.events(), n, {{"writers", matchedRemotes()}});
+}
+
+void EndpointEvents::sampleRejected(const fdds::SampleRejectedStatus& s) {
+  const char* reason = s.last_reason == fdds::REJECTED_BY_INSTANCES_LIMIT ? "instances_limit"
+                       : s.last_reason == fdds::REJECTED_BY_SAMPLES_LIMIT ? "samples_limit"
+                       : s.last_reason == fdds::REJECTED_BY_SAMPLES_PER_INSTANCE_LIMIT ? "samples_per_instance_limit"
+                                                                               : "not_rejected";
+  rejected_.event(participant_.events(), s.total_count_change, {{"reason", reason}, {"writers", matchedRemotes()}});
+}
+
+void EndpointEvents::ackTimeout(std::uint64_t n, std::chrono::milliseconds waited) {
+  ack_.event(participant_.events(), n, {{"waited_ms", std::to_string(waited.count())}, {"readers", matchedRemotes()}});
+}
+
+}  // namespace detail
+
 Participant::Participant(int domain_id, const std::string& profile, const std::string& component_name)
-    : domain_id_(domain_id), component_(component_name) {
+    : domain_id_(domain_id), component_(component_name), discovery_(std::make_unique<Discovery>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant_with_profile(domain_id, profile);
+  // Discovery callbacks only: every endpoint status goes to the endpoint's own listener.
+  participant_ = factory->create_participant_with_profile(domain_id, profile, discovery_.get(),
+                                                          fdds::StatusMask::none());
   if (participant_ == nullptr)
     throw DdsError("cannot create a DomainParticipant in domain " + std::to_string(domain_id) +
                    " from profile '" + profile + "'");
@@ -51,6 +215,7 @@ Participant::~Participant() {
   for (auto& [name, t] : topics_) participant_->delete_topic(t);
   // Anything left over (should be nothing) goes with the participant.
   participant_->delete_contained_entities();
+  participant_->set_listener(nullptr);
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   infoLog("participant_deleted").kv("domain", domain_id_);
 }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include "magtensor/dds/events.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
 #include "statusPubSubTypes.h"
@@ -51,10 +52,11 @@ std::int64_t nowNs() {
 
 struct StatusReporter::Impl {
   Impl(Participant& p, const ComponentConfig& c, Counters& k)
-      : config(c), counters(k), writer(p, c.topic("status")),
+      : config(c), counters(k), events(p.events()), writer(p, c.topic("status")),
         host(hostName()) {}
   ComponentConfig config;
   Counters& counters;
+  EventCounters& events;
   Publisher<magtensor::msg::ComponentStatus, magtensor::msg::ComponentStatusPubSubType> writer;
   std::string host;
   mutable std::mutex mutex;
@@ -119,6 +121,21 @@ void StatusReporter::publishNow() {
     r.reason(reason.substr(0, 63));
     r.count(n);
     s.reject_reasons().push_back(r);
+  }
+  const auto ev = impl_->events.snapshot();
+  s.deadline_missed(ev.total(QosEvent::OfferedDeadlineMissed) + ev.total(QosEvent::RequestedDeadlineMissed));
+  s.liveliness_changed(ev.total(QosEvent::LivelinessLost) + ev.total(QosEvent::LivelinessChanged));
+  s.incompatible_qos(ev.total(QosEvent::OfferedIncompatibleQos) + ev.total(QosEvent::RequestedIncompatibleQos));
+  s.sample_lost(ev.total(QosEvent::SampleLost));
+  s.sample_rejected(ev.total(QosEvent::SampleRejected));
+  s.queue_dropped(ev.total(QosEvent::QueueDropped));
+  for (const auto& [key, n] : ev.by_topic) {
+    if (s.qos_events().size() >= 32) break;
+    m::QosEventCount e;
+    e.topic(key.first.substr(0, 127));
+    e.kind(toString(key.second));
+    e.count(n);
+    s.qos_events().push_back(e);
   }
   impl_->writer.write(s);
 }

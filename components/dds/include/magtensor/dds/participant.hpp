@@ -10,11 +10,16 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/IncompatibleQosStatus.hpp>
+#include <fastdds/dds/core/status/SampleRejectedStatus.hpp>
+#include <fastdds/rtps/common/Guid.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -28,6 +33,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "magtensor/dds/config.hpp"
+#include "magtensor/dds/events.hpp"
 
 namespace magtensor::dds {
 
@@ -62,9 +68,23 @@ class Participant {
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
 
+  // QoS events of every endpoint of this participant (the status topic publishes them).
+  EventCounters& events() { return events_; }
+  // "GUID (participant name)" of a remote endpoint or participant, as discovered.
+  std::string describeRemote(const eprosima::fastrtps::rtps::GUID_t& guid) const;
+  // Remote endpoints discovered on a topic (writers when `writers`, else readers) that are
+  // not in `matched`: the candidates of an incompatible-QoS refusal.
+  std::string unmatchedRemotes(const std::string& topic, bool writers,
+                               const std::set<eprosima::fastrtps::rtps::GUID_t>& matched) const;
+  // History depth (KEEP_LAST) of a data_reader profile: bounded queues are sized by it.
+  int readerHistoryDepth(const std::string& profile);
+
  private:
+  struct Discovery;
   int domain_id_;
   std::string component_;
+  EventCounters events_;
+  std::unique_ptr<Discovery> discovery_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
@@ -72,59 +92,126 @@ class Participant {
   std::mutex mutex_;
 };
 
-// Typed writer created from a data_writer profile.
+namespace detail {
+// The QoS-event side of an endpoint's listener (non-template: participant.cpp).
+class EndpointEvents {
+ public:
+  EndpointEvents(Participant& p, std::string topic, bool writer);
+  void matched(const fdds::InstanceHandle_t& remote, int current_count_change);
+  int matchedCount() const;
+  std::string matchedRemotes() const;
+  void deadlineMissed(std::uint32_t n);
+  void flowed() { deadline_.end(); }  // a sample was written / received
+  void incompatible(const fdds::IncompatibleQosStatus& s);
+  void livelinessLost(std::uint32_t n);
+  void livelinessChanged(const fdds::LivelinessChangedStatus& s);
+  void sampleLost(std::uint32_t n);
+  void sampleRejected(const fdds::SampleRejectedStatus& s);
+  void ackTimeout(std::uint64_t n, std::chrono::milliseconds waited);
+  void acked() { ack_.end(); }
+
+ private:
+  Participant& participant_;
+  std::string topic_;
+  bool writer_;
+  mutable std::mutex mutex_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
+  Episode deadline_, liveliness_lost_, lost_, rejected_, ack_;
+};
+}  // namespace detail
+
+// Typed writer created from a data_writer profile. write() never waits for a reader: with
+// KEEP_LAST history a reader that falls behind by more than the history loses the oldest
+// samples (it reports them as lost), the writer goes on at the source's pace.
 template <class T, class PubSubType>
 class Publisher {
  public:
   Publisher(Participant& p, const TopicSettings& topic)
       : Publisher(p, topic.name, topic.profile) {}
   Publisher(Participant& p, const std::string& topic_name, const std::string& profile)
-      : participant_(p), topic_name_(topic_name), profile_(profile) {
+      : participant_(p), topic_name_(topic_name), profile_(profile), listener_(p, topic_name) {
     fdds::Topic* topic = p.topic(topic_name, fdds::TypeSupport(new PubSubType()));
     writer_ = p.publisher()->create_datawriter_with_profile(topic, profile, &listener_,
                                                             fdds::StatusMask::all());
     if (writer_ == nullptr)
       throw DdsError("cannot create a DataWriter on topic '" + topic_name + "' from profile '" +
                      profile + "' (is the profile in the loaded QoS file?)");
+    const auto q = writer_->get_qos();
+    if (q.history().kind == fdds::KEEP_LAST_HISTORY_QOS) depth_ = q.history().depth;
   }
   ~Publisher() {
-    if (writer_ != nullptr) participant_.publisher()->delete_datawriter(writer_);
+    if (writer_ != nullptr) {
+      writer_->set_listener(nullptr);
+      participant_.publisher()->delete_datawriter(writer_);
+    }
   }
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
 
   bool write(const T& sample) {
-    return writer_->write(const_cast<T*>(&sample));  // the bool overload
+    const bool ok = writer_->write(const_cast<T*>(&sample));  // the bool overload
+    if (ok) listener_.events.flowed();
+    return ok;
   }
-  int matched() const { return listener_.matched.load(); }
-  std::uint64_t deadlinesMissed() const { return listener_.deadline_missed.load(); }
+  int matched() const { return listener_.events.matchedCount(); }
   // Blocks until every matched reliable reader acknowledged what was written, or timeout.
+  // Only for the end of a run and for one-off messages, never on a real-time data path.
   bool waitForAcknowledgments(std::chrono::milliseconds timeout) {
-    eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(timeout.count() / 1000),
-                                     static_cast<std::uint32_t>((timeout.count() % 1000) * 1000000));
-    return writer_->wait_for_acknowledgments(d) == ReturnCodeOk();
+    return writer_->wait_for_acknowledgments(duration(timeout)) == ReturnCodeOk();
   }
+  // Flow control of a fast-pace replay (never called in real-time runs): every half history
+  // of samples, waits for the readers' acknowledgments so that none is overwritten unread,
+  // but at most `max_wait`. A reader that does not acknowledge in time is counted and logged
+  // (ack_timeout) and not waited for again until every reader has caught up: a stuck reader
+  // costs the replay one bounded wait per episode, not one per window.
+  void paceToReaders(std::chrono::milliseconds max_wait) {
+    if (++since_wait_ < std::max(1, depth_ / 2)) return;
+    since_wait_ = 0;
+    if (lagging_) {
+      if (writer_->wait_for_acknowledgments(duration(std::chrono::milliseconds(0))) != ReturnCodeOk()) return;
+      lagging_ = false;
+      listener_.events.acked();
+      return;
+    }
+    if (waitForAcknowledgments(max_wait)) return;
+    lagging_ = true;
+    listener_.events.ackTimeout(1, max_wait);
+  }
+  int historyDepth() const { return depth_; }
   const std::string& topicName() const { return topic_name_; }
   const std::string& profile() const { return profile_; }
   fdds::DataWriter* writer() { return writer_; }
 
  private:
+  static eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds t) {
+    return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(t.count() / 1000),
+                                          static_cast<std::uint32_t>((t.count() % 1000) * 1000000));
+  }
   static eprosima::fastrtps::types::ReturnCode_t ReturnCodeOk() { return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK; }
   struct Listener : fdds::DataWriterListener {
+    Listener(Participant& p, const std::string& topic) : events(p, topic, true) {}
     void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-      matched = s.current_count;
+      events.matched(s.last_subscription_handle, s.current_count_change);
     }
-    void on_offered_deadline_missed(fdds::DataWriter*, const fdds::OfferedDeadlineMissedStatus&) override {
-      ++deadline_missed;
+    void on_offered_deadline_missed(fdds::DataWriter*, const fdds::OfferedDeadlineMissedStatus& s) override {
+      events.deadlineMissed(s.total_count_change);
     }
-    std::atomic<int> matched{0};
-    std::atomic<std::uint64_t> deadline_missed{0};
+    void on_offered_incompatible_qos(fdds::DataWriter*, const fdds::OfferedIncompatibleQosStatus& s) override {
+      events.incompatible(s);
+    }
+    void on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessLostStatus& s) override {
+      events.livelinessLost(static_cast<std::uint32_t>(s.total_count_change));
+    }
+    detail::EndpointEvents events;
   };
   Participant& participant_;
   std::string topic_name_;
   std::string profile_;
   Listener listener_;
   fdds::DataWriter* writer_ = nullptr;
+  int depth_ = 1;
+  int since_wait_ = 0;
+  bool lagging_ = false;
 };
 
 // Typed reader created from a data_reader profile. The callback runs on a DDS thread for
@@ -140,7 +227,7 @@ class Subscriber {
       : Subscriber(p, topic.name, topic.profile, std::move(cb), std::move(on_liveliness)) {}
   Subscriber(Participant& p, const std::string& topic_name, const std::string& profile, Callback cb,
              LivelinessCallback on_liveliness = {})
-      : participant_(p), topic_name_(topic_name), profile_(profile) {
+      : participant_(p), topic_name_(topic_name), profile_(profile), listener_(p, topic_name) {
     listener_.callback = std::move(cb);
     listener_.on_liveliness = std::move(on_liveliness);
     fdds::Topic* topic = p.topic(topic_name, fdds::TypeSupport(new PubSubType()));
@@ -159,32 +246,46 @@ class Subscriber {
   Subscriber(const Subscriber&) = delete;
   Subscriber& operator=(const Subscriber&) = delete;
 
-  int matched() const { return listener_.matched.load(); }
-  std::uint64_t deadlinesMissed() const { return listener_.deadline_missed.load(); }
+  int matched() const { return listener_.events.matchedCount(); }
   const std::string& topicName() const { return topic_name_; }
+  fdds::DataReader* reader() { return reader_; }
 
  private:
   struct Listener : fdds::DataReaderListener {
+    Listener(Participant& p, const std::string& topic) : events(p, topic, false) {}
     void on_data_available(fdds::DataReader* reader) override {
       T sample;
       fdds::SampleInfo info;
+      bool any = false;
       while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data && callback) callback(sample, info);
+        if (!info.valid_data) continue;
+        any = true;
+        if (callback) callback(sample, info);
       }
+      if (any) events.flowed();
     }
     void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
-      matched = s.current_count;
+      events.matched(s.last_publication_handle, s.current_count_change);
     }
-    void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus&) override {
-      ++deadline_missed;
+    void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& s) override {
+      events.deadlineMissed(s.total_count_change);
     }
     void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+      events.livelinessChanged(s);
       if (on_liveliness) on_liveliness(s);
+    }
+    void on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& s) override {
+      events.incompatible(s);
+    }
+    void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+      events.sampleLost(static_cast<std::uint32_t>(s.total_count_change));
+    }
+    void on_sample_rejected(fdds::DataReader*, const fdds::SampleRejectedStatus& s) override {
+      events.sampleRejected(s);
     }
     Callback callback;
     LivelinessCallback on_liveliness;
-    std::atomic<int> matched{0};
-    std::atomic<std::uint64_t> deadline_missed{0};
+    detail::EndpointEvents events;
   };
   Participant& participant_;
   std::string topic_name_;
