@@ -53,7 +53,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     c.publish_truth = xml.boolean(p, "truth", true);
     c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0));
     c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000));
-    c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
+    c.ack_wait_ms = static_cast<int>(xml.integer(p, "ack_wait_ms", 2000));
   }
   if (const auto* e = xml.child(a, "at_end", false)) {
     c.exit_at_end = xml.boolean(e, "exit", true);
@@ -80,7 +80,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     throw dds::ConfigError("source kind must be scenario, csv or stream, not '" + c.source + "'");
   if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
   if (c.source == "csv" && c.csv_file.empty()) throw dds::ConfigError("source=csv needs a file");
-  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  if (c.ack_wait_ms < 1) throw dds::ConfigError("ack_wait_ms must be at least 1");
   xml.refuseUnread();
   return c;
 }
@@ -149,6 +149,14 @@ struct AcquisitionNode::Impl {
     dds::infoLog("qos_fits_rate").kv("rate_hz", rate_hz).kv("profile", raw.profile());
   }
 
+  // Fast pace only: bounded waits for the readers' acknowledgments (Publisher::paceToReaders).
+  void paceToReaders() {
+    const std::chrono::milliseconds w(config.ack_wait_ms);
+    raw.paceToReaders(w);
+    nav.paceToReaders(w);
+    if (truth) truth->paceToReaders(w);
+  }
+
   void waitAcks(std::chrono::milliseconds t) {
     raw.waitForAcknowledgments(t);
     nav.waitForAcknowledgments(t);
@@ -188,7 +196,7 @@ int AcquisitionNode::run() {
   }
   // A live stream brings its own pace; only the simulator and replays are paced.
   Pacer pacer(c.real_time && c.source != "stream");
-  std::uint64_t published = 0;
+  std::uint64_t slips = 0;
   bool ended = false;
   while (!dds::Shutdown::requested()) {
     auto r = source->next(100ms);
@@ -203,9 +211,14 @@ int AcquisitionNode::run() {
       break;
     }
     I.counters.received();
-    const auto delay = pacer.delayFor(r.sample.sample.timestamp_ns, std::chrono::steady_clock::now());
-    if (delay.count() > 0 && dds::Shutdown::waitFor(std::chrono::duration_cast<std::chrono::milliseconds>(delay)))
-      break;
+    const auto now = std::chrono::steady_clock::now();
+    const auto due = pacer.dueAt(r.sample.sample.timestamp_ns, now);
+    if (pacer.slips() != slips) {
+      slips = pacer.slips();
+      if (slips == 1 || slips % 100 == 0)
+        dds::warnLog("pacing_slip").kv("slips", slips).kv("sequence", r.sample.sample.sequence);
+    }
+    if (due > now && dds::Shutdown::waitUntil(due)) break;
     const RawSample& s = r.sample.sample;
     bool ok = I.raw.write(dds::toRawMsg(s));
     ok = I.nav.write(dds::toNavigationMsg(s)) && ok;
@@ -217,9 +230,9 @@ int AcquisitionNode::run() {
     }
     I.counters.published();
     if (record.is_open()) record << formatSampleLine(s) << "\n";
-    // Flow control when running fast: never overwrite samples a reliable reader has not
-    // acknowledged (KEEP_LAST history).
-    if (++published % static_cast<std::uint64_t>(c.flow_window) == 0) I.waitAcks(5000ms);
+    // Real time: never wait for a reader (a slow one loses the oldest samples of its
+    // history and reports the gap). Fast replays wait, bounded, so that readers keep up.
+    if (!c.real_time) I.paceToReaders();
   }
   I.waitAcks(std::chrono::milliseconds(c.drain_ms));
   if (record.is_open()) {

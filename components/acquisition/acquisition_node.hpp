@@ -21,7 +21,7 @@ struct AcquisitionConfig {
   bool publish_truth = true;
   int wait_for_readers = 0;          // raw-sample readers to wait for before the first sample
   int reader_wait_ms = 10000;
-  int flow_window = 50;              // samples between waits for reader acknowledgments
+  int ack_wait_ms = 2000;            // fast pace: longest wait for readers' acknowledgments
   bool exit_at_end = true;
   int drain_ms = 5000;               // at the end, wait this long for acknowledgments
   std::string record_file;           // also write every published sample here (text format)

@@ -32,14 +32,12 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   cli.applyCommon(c.common);
   const auto* e = xml.child(xml.root(), "compensation", true);
   c.array = dds::readArray(xml, xml.child(e, "array", true), c.common);
-  if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
   if (array_id) {
     const double id = dds::parseNumber(*array_id, "--array-id");
     if (id < 0 || id > UINT32_MAX || id != std::floor(id))
       throw dds::ConfigError("--array-id must be an integer in 0..4294967295, not '" + *array_id + "'");
     c.array.id = static_cast<std::uint32_t>(id);
   }
-  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
   xml.refuseUnread();
   return c;
 }
@@ -76,6 +74,9 @@ struct CompensationNode::Impl {
       : config(std::move(c)),
         logic(config.array.id, Tetrahedron(config.array.positions)),
         participant(config.common),
+        // As many raw samples as the raw reader's history: the same seconds of data.
+        queue("compensation_input", participant.readerHistoryDepth(config.common.topic("raw_sample").profile),
+              participant.events(), [](const Item& i) { return std::holds_alternative<m::RawArraySample>(i); }),
         tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
@@ -84,9 +85,9 @@ struct CompensationNode::Impl {
                    [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {}
   CompensationConfig config;
   Compensator logic;
-  dds::BlockingQueue<Item> queue;
-  dds::Counters counters;
   dds::Participant participant;
+  dds::BoundedQueue<Item> queue;
+  dds::Counters counters;
   dds::Publisher<m::TensorSample, m::TensorSamplePubSubType> tensors;
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
@@ -101,7 +102,7 @@ CompensationNode::~CompensationNode() {
 int CompensationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration");
-  std::uint64_t published = 0;
+  dds::infoLog("input_queue").kv("capacity", I.queue.capacity()).kv("profile", I.config.common.topic("raw_sample").profile);
   while (!dds::Shutdown::requested()) {
     I.status.tick();
     auto item = I.queue.popFor(100ms);
@@ -131,8 +132,7 @@ int CompensationNode::run() {
       dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
       continue;
     }
-    I.counters.published();
-    if (++published % static_cast<std::uint64_t>(I.config.flow_window) == 0) I.tensors.waitForAcknowledgments(5000ms);
+    I.counters.published();  // never waits for a tensor reader: a slow one costs only itself
   }
   I.tensors.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();

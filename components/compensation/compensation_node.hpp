@@ -11,7 +11,6 @@ namespace magtensor {
 struct CompensationConfig {
   dds::ComponentConfig common;
   dds::ArraySettings array;
-  int flow_window = 50;  // tensors between waits for reader acknowledgments
 };
 
 std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv);

@@ -104,6 +104,14 @@ struct IdentificationNode::Impl {
       : config(std::move(c)),
         logic(config.settings),
         participant(config.common),
+        // Raw samples, navigation and tensor versions: three streams of the raw reader's
+        // history depth (its seconds of data) while an identification runs.
+        queue("identification_input", 3 * participant.readerHistoryDepth(config.common.topic("raw_sample").profile),
+              participant.events(),
+              [](const Item& i) {
+                if (const auto* v = std::get_if<VersionSeen>(&i)) return v->from == "tensor";
+                return !std::holds_alternative<m::CalibrationRequest>(i);
+              }),
         calibration_writer(participant, config.common.topic("calibration")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
@@ -125,9 +133,9 @@ struct IdentificationNode::Impl {
   }
   IdentificationConfig config;
   Identifier logic;
-  dds::BlockingQueue<Item> queue;
-  dds::Counters counters;
   dds::Participant participant;
+  dds::BoundedQueue<Item> queue;
+  dds::Counters counters;
   dds::Publisher<m::Calibration, m::CalibrationPubSubType> calibration_writer;
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;

@@ -158,6 +158,9 @@ struct LocalisationNode::Impl {
       : config(std::move(c)),
         logic(config.settings),
         participant(config.common),
+        // Tensors and navigation: two streams of the tensor reader's history depth.
+        queue("localisation_input", 2 * participant.readerHistoryDepth(config.common.topic("tensor").profile),
+              participant.events(), [](const Item& i) { return !std::holds_alternative<m::Calibration>(i); }),
         estimates(participant, config.common.topic("target_estimate")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
@@ -168,9 +171,9 @@ struct LocalisationNode::Impl {
                       [this](const m::TensorSample& t, const auto&) { queue.push(Item(t)); }) {}
   LocalisationConfig config;
   TargetLocaliser logic;
-  dds::BlockingQueue<Item> queue;
-  dds::Counters counters;
   dds::Participant participant;
+  dds::BoundedQueue<Item> queue;
+  dds::Counters counters;
   dds::Publisher<m::TargetEstimate, m::TargetEstimatePubSubType> estimates;
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;

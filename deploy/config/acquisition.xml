@@ -13,8 +13,9 @@
     <source kind="scenario" scenario="../scenarios/paper.xml" pace="real-time"
             tag_from_evaluation_plan="true"/>
     <!-- wait_for_readers: raw-sample readers (compensation, identification) to wait for;
-         flow_window: samples between waits for reader acknowledgments. -->
-    <publish truth="true" wait_for_readers="0" reader_wait_ms="10000" flow_window="50"/>
+         ack_wait_ms: with pace="fast" only, the longest wait for the readers' acknowledgments
+         (every half history); in real time the acquisition never waits for a reader. -->
+    <publish truth="true" wait_for_readers="0" reader_wait_ms="10000" ack_wait_ms="2000"/>
     <at_end exit="true" drain_ms="5000"/>
   </acquisition>
 </magtensor_component>

@@ -11,6 +11,5 @@
     <!-- Nominal sensor positions from a scenario file, or four
          <sensor index="1..4" x="" y="" z=""/> children (m, body frame). -->
     <array id="1" scenario="../scenarios/paper.xml"/>
-    <publish flow_window="50"/>
   </compensation>
 </magtensor_component>

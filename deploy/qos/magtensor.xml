@@ -5,6 +5,13 @@
   profile each topic uses). In Fast DDS 2.x profiles the history QoS sits under <topic>.
   Each data_writer profile has a data_reader twin of the same name with the same QoS, so
   offered and requested QoS match by construction.
+
+  Stream profiles come per rate (10 Hz, 100 Hz, 1 kHz): history depth in seconds of data,
+  deadline 2.5 sample periods, heartbeat and NACK timing per rate (the comments of each).
+  No writer ever waits for a reader in a real-time run: with KEEP_LAST a reader that falls
+  behind by more than its history loses the oldest samples and reports them (sample_lost),
+  the writer and every other reader go on at the source's pace. Every component's hand-off
+  queue holds as many samples as its reader's history (the same seconds of data).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -35,7 +42,7 @@
 
     <!-- Same, confined to this host (the loopback transports above, built-in transports off):
          what the tests and the demo use (magtensor_launch.py passes it with
-         --participant-profile), so they never send to any address but loopback. -->
+         the participant-profile option), so they never send to any address but loopback. -->
     <participant profile_name="magtensor_participant_loopback">
       <rtps>
         <name>magtensor</name>
@@ -66,13 +73,10 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
-      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
-           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <!-- Heartbeat every 0.1 s (one sample period; default 3 s): a lost sample is repaired within about a period, and a fast-pace replay's bounded wait for acknowledgments (every half history) is answered within 0.1 s. NACK response delay 10 ms (default 5 ms): one repair answers the NACKs of every reader that missed the same sample, still a tenth of a period. -->
       <times>
-        <heartbeatPeriod>
-          <sec>0</sec>
-          <nanosec>100000000</nanosec>
-        </heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>10000000</nanosec></nackResponseDelay>
       </times>
     </data_writer>
 
@@ -95,13 +99,10 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
-      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
-           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <!-- Heartbeat every 0.1 s (one sample period; default 3 s): a lost sample is repaired within about a period, and a fast-pace replay's bounded wait for acknowledgments (every half history) is answered within 0.1 s. NACK response delay 10 ms (default 5 ms): one repair answers the NACKs of every reader that missed the same sample, still a tenth of a period. -->
       <times>
-        <heartbeatPeriod>
-          <sec>0</sec>
-          <nanosec>100000000</nanosec>
-        </heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>10000000</nanosec></nackResponseDelay>
       </times>
     </data_writer>
 
@@ -124,13 +125,10 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
-      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
-           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <!-- Heartbeat every 20 ms (two sample periods): repair within about two periods at 100 heartbeats/s less than the data rate; a fast replay is acknowledged every 20 ms. NACK response delay 5 ms (half a period, the Fast DDS default). -->
       <times>
-        <heartbeatPeriod>
-          <sec>0</sec>
-          <nanosec>100000000</nanosec>
-        </heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
       </times>
     </data_writer>
 
@@ -153,13 +151,62 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
-      <!-- Heartbeat every 0.1 s (default 3 s): readers acknowledge quickly, so the writer's
-           flow control (wait for acknowledgments) and loss repair take a tenth of a second. -->
+      <!-- Heartbeat every 20 ms (two sample periods): repair within about two periods at 100 heartbeats/s less than the data rate; a fast replay is acknowledged every 20 ms. NACK response delay 5 ms (half a period, the Fast DDS default). -->
       <times>
-        <heartbeatPeriod>
-          <sec>0</sec>
-          <nanosec>100000000</nanosec>
-        </heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+      </times>
+    </data_writer>
+
+    <!-- Raw array samples, navigation and truth at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. -->
+    <data_writer profile_name="sensor_1khz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>2000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>2500000</nanosec></period>
+        </deadline>
+      </qos>
+      <!-- Heartbeat every 10 ms (ten sample periods): 100 heartbeats/s, a tenth of the data rate, repair within about 10 ms; a fast replay is acknowledged every 10 ms (half the history is 1 s). NACK response delay 1 ms (one period): repairs leave quickly, well inside the 2 s history. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>1000000</nanosec></nackResponseDelay>
+      </times>
+    </data_writer>
+
+    <!-- Gradient tensors at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. -->
+    <data_writer profile_name="tensor_1khz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>2000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>2500000</nanosec></period>
+        </deadline>
+      </qos>
+      <!-- Heartbeat every 10 ms (ten sample periods): 100 heartbeats/s, a tenth of the data rate, repair within about 10 ms; a fast replay is acknowledged every 10 ms (half the history is 1 s). NACK response delay 1 ms (one period): repairs leave quickly, well inside the 2 s history. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>1000000</nanosec></nackResponseDelay>
       </times>
     </data_writer>
 
@@ -268,6 +315,10 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Reader answers a heartbeat within 10 ms (a tenth of a period). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>10000000</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
 
     <!-- Gradient tensors at the 10 Hz sample rate. Same reasoning as sensor_10hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 100 (10 s), deadline 0.25 s = 2.5 sample periods. -->
@@ -289,6 +340,10 @@
           <period><sec>0</sec><nanosec>250000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Reader answers a heartbeat within 10 ms (a tenth of a period). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>10000000</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
 
     <!-- Raw array samples, navigation and truth at 100 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 1000: 10 s of samples at 100 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.025 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
@@ -310,6 +365,10 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Reader answers a heartbeat within 5 ms (half a period, the Fast DDS default). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
 
     <!-- Gradient tensors at the 100 Hz sample rate. Same reasoning as sensor_100hz: RELIABLE so that recorders and the localiser see every tensor, KEEP_LAST 1000 (10 s), deadline 0.025 s = 2.5 sample periods. -->
@@ -331,6 +390,60 @@
           <period><sec>0</sec><nanosec>25000000</nanosec></period>
         </deadline>
       </qos>
+      <!-- Reader answers a heartbeat within 5 ms (half a period, the Fast DDS default). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+      </times>
+    </data_reader>
+
+    <!-- Raw array samples, navigation and truth at 1 kHz: the twin of the data_writer profile of the same name. -->
+    <data_reader profile_name="sensor_1khz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>2000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>2500000</nanosec></period>
+        </deadline>
+      </qos>
+      <!-- Reader answers a heartbeat within 1 ms (one period). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+      </times>
+    </data_reader>
+
+    <!-- Gradient tensors at 1 kHz: the twin of the data_writer profile of the same name. -->
+    <data_reader profile_name="tensor_1khz">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>2000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period><sec>0</sec><nanosec>2500000</nanosec></period>
+        </deadline>
+      </qos>
+      <!-- Reader answers a heartbeat within 1 ms (one period). -->
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
 
     <!-- Calibration (identification output). RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1: the
@@ -418,6 +531,37 @@
         </liveliness>
       </qos>
     </data_reader>
+
+    <!-- One transport only, confined to this host: what magtensor-bench-pipeline compares
+         (shared memory against UDP loopback). UDP discovery goes to 127.0.0.1 by unicast
+         (no multicast on loopback). -->
+    <participant profile_name="magtensor_participant_loopback_shm">
+      <rtps>
+        <name>magtensor</name>
+        <userTransports>
+          <transport_id>magtensor_loopback_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <participant profile_name="magtensor_participant_loopback_udp">
+      <rtps>
+        <name>magtensor</name>
+        <builtin>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>magtensor_loopback_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
 
   </profiles>
 </dds>
