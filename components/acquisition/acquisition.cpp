@@ -239,15 +239,27 @@ SampleSource::Result LineSource::next(std::chrono::milliseconds timeout) {
   }
 }
 
-std::chrono::nanoseconds Pacer::delayFor(std::int64_t ts, std::chrono::steady_clock::time_point now) {
-  if (!real_time_) return std::chrono::nanoseconds(0);
+std::chrono::steady_clock::time_point Pacer::dueAt(std::int64_t ts, std::chrono::steady_clock::time_point now) {
+  if (!real_time_) return now;
   if (!started_) {
     started_ = true;
-    ts0_ = ts;
+    ts0_ = last_ts_ = ts;
     t0_ = now;
-    return std::chrono::nanoseconds(0);
+    return now;
   }
-  const auto due = t0_ + std::chrono::nanoseconds(ts - ts0_);
+  const std::int64_t step = ts - last_ts_;
+  last_ts_ = ts;
+  auto due = t0_ + std::chrono::nanoseconds(ts - ts0_);
+  if (step > 0 && now - due > std::chrono::nanoseconds(step)) {
+    t0_ += now - due;  // more than a period late: shift the schedule, no catch-up burst
+    due = now;
+    ++slips_;
+  }
+  return due;
+}
+
+std::chrono::nanoseconds Pacer::delayFor(std::int64_t ts, std::chrono::steady_clock::time_point now) {
+  const auto due = dueAt(ts, now);
   return due > now ? std::chrono::duration_cast<std::chrono::nanoseconds>(due - now) : std::chrono::nanoseconds(0);
 }
 

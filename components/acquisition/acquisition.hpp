@@ -104,15 +104,23 @@ class LineSource : public SampleSource {
 class Pacer {
  public:
   explicit Pacer(bool real_time) : real_time_(real_time) {}
-  // How long to wait before releasing a sample with this timestamp.
+  // The absolute time a sample with this timestamp is due: the first sample's release time
+  // plus the timestamp difference, to the nanosecond, so the schedule never drifts nor
+  // rounds. A sample found more than one sample period late (the process was stopped or
+  // starved) re-anchors the schedule at `now` instead of releasing the backlog in a burst.
+  std::chrono::steady_clock::time_point dueAt(std::int64_t timestamp_ns,
+                                              std::chrono::steady_clock::time_point now);
+  // How long to wait before releasing a sample with this timestamp (dueAt - now, >= 0).
   std::chrono::nanoseconds delayFor(std::int64_t timestamp_ns,
                                     std::chrono::steady_clock::time_point now);
+  std::uint64_t slips() const { return slips_; }
 
  private:
   bool real_time_;
   bool started_ = false;
-  std::int64_t ts0_ = 0;
+  std::int64_t ts0_ = 0, last_ts_ = 0;
   std::chrono::steady_clock::time_point t0_{};
+  std::uint64_t slips_ = 0;
 };
 
 }  // namespace magtensor

@@ -55,6 +55,11 @@ bool Shutdown::waitFor(std::chrono::milliseconds timeout) {
   return g_cv.wait_for(lock, timeout, [] { return g_requested; });
 }
 
+bool Shutdown::waitUntil(std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock<std::mutex> lock(g_mutex);
+  return g_cv.wait_until(lock, deadline, [] { return g_requested; });
+}
+
 std::string Shutdown::reason() {
   std::lock_guard<std::mutex> lock(g_mutex);
   return g_reason;

@@ -14,6 +14,9 @@ class Shutdown {
   static void request(const std::string& why);  // a component may stop itself (source exhausted)
   // Waits up to `timeout`; returns true when a stop has been requested.
   static bool waitFor(std::chrono::milliseconds timeout);
+  // Waits until an absolute time (steady clock, nanosecond resolution: the pacing of a
+  // real-time source); returns true when a stop has been requested.
+  static bool waitUntil(std::chrono::steady_clock::time_point deadline);
   static std::string reason();
 };
 
