@@ -1,5 +1,7 @@
 #include "identification.hpp"
 
+#include <algorithm>
+
 namespace magtensor {
 
 Identifier::Identifier(IdentifierSettings settings)
@@ -43,8 +45,26 @@ bool Identifier::onSample(const RawSample& s) {
 
 void Identifier::onNavigation(std::uint64_t sequence, const Quat& attitude) {
   attitude_[sequence] = attitude;
-  // Keep memory bounded: attitudes are only needed for samples still collected.
-  while (attitude_.size() > 100000) attitude_.erase(attitude_.begin());
+  // Memory stays bounded on an unbounded stream: an attitude is kept only while its raw
+  // sample is in the collected manoeuvre, or for the last kRecentAttitudes sequences (the
+  // raw sample may arrive after its navigation). A numbering that restarts (a new source)
+  // moves the window back.
+  if (sequence + kRecentAttitudes < latest_nav_) latest_nav_ = sequence;
+  latest_nav_ = std::max(latest_nav_, sequence);
+  const std::uint64_t lo = latest_nav_ > kRecentAttitudes ? latest_nav_ - kRecentAttitudes : 0;
+  const std::uint64_t hi = latest_nav_ + kRecentAttitudes;
+  auto drop = [&](std::uint64_t from, std::uint64_t to) {  // erase keys in [from, to)
+    if (from < to) attitude_.erase(attitude_.lower_bound(from), attitude_.lower_bound(to));
+  };
+  if (manoeuvre_.empty()) {
+    drop(0, lo);
+  } else {
+    const std::uint64_t a = std::min(manoeuvre_.front().sequence, manoeuvre_.back().sequence);
+    const std::uint64_t b = std::max(manoeuvre_.front().sequence, manoeuvre_.back().sequence) + 1;
+    drop(0, std::min(a, lo));
+    drop(std::max(b, std::min(a, lo)), lo);
+  }
+  attitude_.erase(attitude_.upper_bound(hi), attitude_.end());
 }
 
 void Identifier::onRequest(Request r) {

@@ -53,6 +53,9 @@ class Identifier {
   Calibration identifyNow();
 
   std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
+  std::size_t attitudesKept() const { return attitude_.size(); }
+  // Attitudes kept for raw samples not (yet) collected: 10 s at 1 kHz.
+  static constexpr std::uint64_t kRecentAttitudes = 10000;
   std::size_t windowSamples() const { return window_.size(); }
   std::uint64_t lastVersion() const { return version_; }
   const IdentifierSettings& settings() const { return settings_; }
@@ -66,6 +69,7 @@ class Identifier {
   Tetrahedron geometry_;
   std::vector<RawSample> manoeuvre_, window_;
   std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
+  std::uint64_t latest_nav_ = 0;
   SegmentKind open_ = SegmentKind::None;
   bool forced_manoeuvre_ = false, forced_window_ = false;
   bool segment_ended_ = false, identify_requested_ = false;

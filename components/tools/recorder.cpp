@@ -2,21 +2,28 @@
 
 #include <algorithm>
 #include <set>
+#include <unordered_set>
 #include <sstream>
 
 namespace magtensor {
 
-void Recorder::addTensor(const RecordedTensor& t) { tensors_.push_back(t); }
+std::optional<SequenceGap> Recorder::addTensor(const RecordedTensor& t) {
+  tensors_.push_back(t);
+  if (!seen_.insert(t.sequence).second) ++duplicates_;
+  if (min_version_ > 0 && t.valid && t.version >= min_version_) counted_.insert(t.sequence);
+  std::optional<SequenceGap> gap;
+  if (next_ && t.sequence > *next_) {
+    gap = SequenceGap{*next_, t.sequence - *next_};
+    ++gaps_;
+    missing_in_gaps_ += gap->missing;
+  }
+  if (!next_ || t.sequence >= *next_) next_ = t.sequence + 1;
+  if (t.sequence + 1 < *next_ && t.sequence == 0) next_ = 1;  // a new source restarts at 0
+  return gap;
+}
 
 void Recorder::addCalibration(const Calibration& c, const std::string& identifier) {
   calibrations_[c.version] = RecordedCalibration{c, identifier};
-}
-
-std::size_t Recorder::distinctSequences(std::uint64_t min_version) const {
-  std::set<std::uint64_t> s;
-  for (const auto& t : tensors_)
-    if (min_version == 0 || (t.valid && t.version >= min_version)) s.insert(t.sequence);
-  return s.size();
 }
 
 SequenceReport Recorder::sequences(std::size_t expected) const {
@@ -81,7 +88,7 @@ std::string Recorder::csvHeader() {
   for (const char* p : {"raw", "comp"})
     for (int j = 1; j <= 3; ++j)
       for (int k = 1; k <= 3; ++k) h += "," + std::string(p) + "_g" + std::to_string(j) + std::to_string(k);
-  return h + ",field_x,field_y,field_z";
+  return h + ",field_x,field_y,field_z,received_ns";
 }
 
 std::string Recorder::csvLine(const RecordedTensor& t) {
@@ -91,7 +98,7 @@ std::string Recorder::csvLine(const RecordedTensor& t) {
   for (const Mat3* m : {&t.raw, &t.compensated})
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) o << ',' << (*m)(j, k);
-  o << ',' << t.field.x() << ',' << t.field.y() << ',' << t.field.z();
+  o << ',' << t.field.x() << ',' << t.field.y() << ',' << t.field.z() << ',' << t.received_ns;
   return o.str();
 }
 

@@ -91,7 +91,7 @@ int run(int argc, char** argv) {
   const std::size_t expected = expect ? static_cast<std::size_t>(*expect) : samples.size();
   const std::uint64_t minv = min_version ? static_cast<std::uint64_t>(*min_version) : 0;
 
-  Recorder rec;
+  Recorder rec(minv);
   std::mutex mutex;
   struct Estimate {
     std::uint64_t last_sequence;
@@ -116,6 +116,7 @@ int run(int argc, char** argv) {
         participant, common.topic("tensor"),
         [&](const m::TensorSample& t, const auto&) {
           RecordedTensor r;
+          r.received_ns = dds::wallClockNs();
           r.sequence = t.sequence_number();
           r.source_timestamp_ns = t.source_timestamp_ns();
           r.raw = dds::fromMsg(t.raw_gradient());
@@ -126,7 +127,9 @@ int run(int argc, char** argv) {
           r.method = t.calibration_method().to_string();
           counters.received();
           std::lock_guard<std::mutex> l(mutex);
-          rec.addTensor(r);
+          if (const auto gap = rec.addTensor(r))
+            dds::warnLog("sequence_gap").kv("topic", common.topic("tensor").name).kv("first_missing", gap->first_missing)
+                .kv("missing", gap->missing).kv("resumed_at", r.sequence);
         });
     dds::Subscriber<m::TargetEstimate, m::TargetEstimatePubSubType> estimate_reader(
         participant, common.topic("target_estimate"),
@@ -147,13 +150,13 @@ int run(int argc, char** argv) {
       }
       {
         std::lock_guard<std::mutex> l(mutex);
-        if (expected > 0 && rec.distinctSequences(minv) >= expected) {
+        if (expected > 0 && rec.distinctSequences() >= expected) {
           met = true;
           break;
         }
       }
       if (std::chrono::steady_clock::now() > until) {
-        dds::warnLog("recorder_timeout").kv("expected", expected).kv("distinct", rec.distinctSequences(minv));
+        dds::warnLog("recorder_timeout").kv("expected", expected).kv("distinct", rec.distinctSequences());
         break;
       }
     }
@@ -172,7 +175,8 @@ int run(int argc, char** argv) {
   std::ostringstream js;
   js << "{\"met\":" << (met ? "true" : "false") << ",\"tensors\":" << rec.tensors().size()
      << ",\"expected\":" << expected << ",\"distinct_sequences\":" << seq.distinct << ",\"missing\":" << seq.missing
-     << ",\"duplicates\":" << seq.duplicates << ",\"counted_with_min_version\":" << rec.distinctSequences(minv)
+     << ",\"duplicates\":" << seq.duplicates << ",\"gaps\":" << rec.gaps()
+     << ",\"missing_in_gaps\":" << rec.missingInGaps() << ",\"counted_with_min_version\":" << rec.distinctSequences()
      << ",\"versions\":{";
   bool first = true;
   for (const auto& [v, n] : rec.versions()) {
