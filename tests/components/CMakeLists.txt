@@ -8,3 +8,6 @@ magtensor_add_gtest(compensation_logic_test SOURCES compensation_test.cpp
 magtensor_add_gtest(identification_logic_test SOURCES identification_test.cpp
   LIBS magtensor_identification_logic magtensor_acquisition_logic LABELS components)
 magtensor_add_gtest(middleware_test SOURCES middleware_test.cpp LIBS magtensor_dds LABELS components)
+magtensor_add_gtest(realtime_test SOURCES realtime_test.cpp
+  LIBS magtensor_dds magtensor_acquisition_logic magtensor_identification_logic magtensor_recorder_logic
+  LABELS components)

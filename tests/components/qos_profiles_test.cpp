@@ -224,18 +224,41 @@ TEST_F(QosProfiles, LoopbackParticipantProfileUsesOnlyLoopbackTransports) {
 
 // The requirements on the streams, for every rate the file offers.
 TEST_F(QosProfiles, StreamsAreReliableKeepLastWithDeadlineFromTheRate) {
+  int streams = 0;
   for (const auto& f : qosFiles())
     for (const auto& s : statedProfiles(f)) {
       std::smatch m;
-      if (!std::regex_match(s.name, m, std::regex("(sensor|tensor)_([0-9]+)hz"))) continue;
+      if (!std::regex_match(s.name, m, std::regex("(sensor|tensor)_([0-9]+)(k?)hz"))) continue;
       SCOPED_TRACE(s.kind + " " + s.name);
-      const double period = 1.0 / std::stod(m[2]);
+      const double period = 1.0 / (std::stod(m[2]) * (m[3] == "k" ? 1000.0 : 1.0));
+      ++streams;
       const Resolved r = resolve(s);
       EXPECT_EQ(r.reliability, "RELIABLE");
       EXPECT_EQ(r.history_kind, "KEEP_LAST");
       EXPECT_GE(r.depth, 1.0 / period) << "depth must hold at least 1 s of samples";
       EXPECT_GT(r.deadline_s, period) << "a deadline at or below the sample period would always fire";
       EXPECT_LE(r.deadline_s, 3 * period) << "a stalled stream must be noticed within three samples";
+    }
+  EXPECT_GE(streams, 12) << "sensor and tensor, writer and reader, at 10 Hz, 100 Hz and 1 kHz at least";
+}
+
+// Real-time streams: a writer's heartbeat repairs a loss within at most ten sample periods and
+// at most 0.1 s, and the history holds at least 100 heartbeats (a repair never finds the
+// sample gone in normal operation).
+TEST_F(QosProfiles, StreamHeartbeatFitsTheRate) {
+  for (const auto& f : qosFiles())
+    for (const auto& s : statedProfiles(f)) {
+      std::smatch m;
+      if (s.kind != "data_writer" || !std::regex_match(s.name, m, std::regex("(sensor|tensor)_([0-9]+)(k?)hz")))
+        continue;
+      SCOPED_TRACE(s.name);
+      const double period = 1.0 / (std::stod(m[2]) * (m[3] == "k" ? 1000.0 : 1.0));
+      fdds::DataWriterQos q;
+      ASSERT_EQ(publisher_->get_datawriter_qos_from_profile(s.name, q), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+      const double hb = seconds(q.reliable_writer_qos().times.heartbeatPeriod);
+      EXPECT_LE(hb, 10 * period + 1e-12);
+      EXPECT_LE(hb, 0.1 + 1e-12);
+      EXPECT_GE(q.history().depth * period, 100 * hb - 1e-9);
     }
 }
 

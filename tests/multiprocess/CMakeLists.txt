@@ -2,6 +2,10 @@
 # in parallel; the harness waits on conditions with timeouts and cleans up children and
 # Fast DDS shared-memory segments even on failure (mp_harness.py).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# A plain Fast DDS writer with the default QoS (no deadline): the "foreign" application of
+# the incompatible-QoS case.
+add_executable(magtensor-test-foreign-writer foreign_writer.cpp)
+target_link_libraries(magtensor-test-foreign-writer PRIVATE magtensor_idl)
 set(mp_cases
   sequences_and_offline_equality 110
   late_compensator 111
@@ -10,7 +14,10 @@ set(mp_cases
   cli_and_config_errors 114
   liveliness_of_a_killed_component 115
   requests_drive_segments 116
-  real_time_pacing 117)
+  real_time_pacing 117
+  frozen_tensor_reader 181
+  incompatible_foreign_writer 182
+  deadline_when_paused 183)
 while(mp_cases)
   list(POP_FRONT mp_cases name domain)
   add_test(NAME multiprocess.${name}

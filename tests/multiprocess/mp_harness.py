@@ -11,6 +11,7 @@ usage: mp_harness.py CASE --bin DIR --source DIR --domain N --work DIR
 import argparse
 import os
 import re
+import signal
 import socket
 import sys
 import time
@@ -352,7 +353,127 @@ def case_real_time_pacing(s):
     print(f"50 samples paced at 10 Hz in {elapsed:.2f} s, 50/50 tensors")
 
 
+def short_scenario(s, name, manoeuvre, passing):
+    """A copy of the reference scenario with `manoeuvre` + `passing` samples (10 Hz)."""
+    with open(s.scenario) as f:
+        text = f.read()
+    for old, new in (('name="manoeuvre" samples="400"', f'name="manoeuvre" samples="{manoeuvre}"'),
+                     ('name="pass" samples="250"', f'name="pass" samples="{passing}"'),
+                     ('<target_window segment="pass" first="0" count="50"/>',
+                      '<target_window segment="pass" first="0" count="10"/>'),
+                     ('<score segment="pass" first="50" count="200"/>', '<score segment="pass" first="10" count="20"/>')):
+        check(old in text, f"paper.xml changed: no {old}")
+        text = text.replace(old, new)
+    path = os.path.join(s.work, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def case_frozen_tensor_reader(s):
+    """One of two tensor readers is frozen (SIGSTOP) for longer than its history (12 s against
+    the 10 s of tensor_10hz): the other gets every tensor on time, the frozen one reports its
+    gap after SIGCONT, and neither the acquisition nor the compensation waits for it."""
+    short = short_scenario(s, "frozen.xml", 20, 230)  # 250 samples, 25 s at 10 Hz
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    healthy = s.start("recorder-healthy", "magtensor-recorder", "recorder.xml", "--scenario", short,
+                      "--timeout-ms", "90000", "--out", os.path.join(s.work, "healthy.csv"))
+    frozen = s.start("recorder-frozen", "magtensor-recorder", "recorder.xml", "--scenario", short,
+                     "--timeout-ms", "90000", "--out", os.path.join(s.work, "frozen.csv"))
+    healthy.wait_log(r"event=tensor_writer_matched", 20)
+    frozen.wait_log(r"event=tensor_writer_matched", 20)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
+                  "--pace", "real-time", "--wait-readers", "1")
+    acq.wait_log(r"event=state state=running", 20)
+    t0 = time.monotonic()
+    time.sleep(3.0)  # the frozen reader first receives a few seconds of tensors
+    os.kill(frozen.p.pid, signal.SIGSTOP)
+    try:
+        time.sleep(12.0)
+    finally:
+        os.kill(frozen.p.pid, signal.SIGCONT)
+    expect_clean_exit(acq, acq.wait_exit(60))
+    elapsed = time.monotonic() - t0
+    # 250 samples at 10 Hz: the last leaves 24.9 s after the first. Had a writer waited for the
+    # frozen reader (5 s per window before this issue), the run would take 12 s longer.
+    check(elapsed < 27.0, f"acquisition took {elapsed:.1f} s for 25 s of samples: a writer waited")
+    expect_clean_exit(healthy, healthy.wait_exit(30))
+    j = healthy.json()
+    check(j["met"] and j["missing"] == 0 and j["gaps"] == 0, f"the healthy reader lost tensors: {j}")
+    with open(os.path.join(s.work, "healthy.csv")) as f:
+        rows = [l.split(",") for l in f.read().splitlines()[1:]]
+    received = [int(r[-1]) for r in sorted(rows, key=lambda r: int(r[0]))]
+    worst = max(b - a for a, b in zip(received, received[1:])) / 1e9
+    check(worst <= 0.2, f"the healthy reader waited {worst:.3f} s between two tensors (> 2 periods of 0.1 s)")
+    m, _ = frozen.wait_log(r"event=sequence_gap .*first_missing=(\d+) missing=(\d+)", 20)
+    missing = int(m.group(2))
+    check(missing >= 15, f"frozen 12 s with a 10 s history, but only {missing} tensors reported missing")
+    frozen.wait_log(r"event=sample_lost topic=magtensor/tensor count=\d+ writers=\S+", 10)
+    rc = frozen.stop()
+    check(rc in (0, 3), f"frozen recorder exited with {rc}")
+    jf = frozen.json()
+    check(jf["gaps"] >= 1 and jf["missing"] >= 15, f"frozen reader's summary shows no gap: {jf}")
+    expect_clean_exit(comp, comp.stop())
+    print(f"healthy reader 250/250, longest wait {worst * 1000:.0f} ms; frozen reader reported {missing} "
+          f"missing tensors after SIGCONT; acquisition ran {elapsed:.1f} s")
+
+
+def case_incompatible_foreign_writer(s):
+    """A foreign writer offering no deadline on the raw-sample topic is refused by the
+    compensator, which logs the policy and the remote writer and counts it in its status."""
+    mon = s.start("monitor", "magtensor-monitor", "monitor.xml")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    foreign = Proc("foreign-writer", [os.path.join(s.bin, "magtensor-test-foreign-writer"),
+                                      os.path.join(s.src, "deploy", "qos", "magtensor.xml"), s.domain,
+                                      "magtensor/raw_array_sample", "20000"], s.work)
+    s.procs.append(foreign)
+    foreign.wait_log(r"event=foreign_writer_ready", 20)
+    m, _ = comp.wait_log(r"event=requested_incompatible_qos topic=magtensor/raw_array_sample policy=(\S+) "
+                         r"count=\d+ remote=(.*)$", 20)
+    check(m.group(1) == "DEADLINE", f"incompatibility reported for policy {m.group(1)}, expected DEADLINE")
+    mon.wait_log(r"event=component_status name=compensation .*incompatible_qos=[1-9]", 20)
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(foreign, foreign.stop())
+    expect_clean_exit(mon, mon.stop())
+    print(f"foreign writer refused: policy DEADLINE, remote {m.group(2)}; counted in the status")
+
+
+def case_deadline_when_paused(s):
+    """Acquisition paused (SIGSTOP) for 1.5 s against a 0.25 s deadline: the compensator logs
+    the missed deadline once with the remote writer, its status counts it, the monitor shows
+    it, and the resumed acquisition re-anchors its pacing instead of bursting."""
+    short = short_scenario(s, "paused.xml", 20, 60)  # 8 s at 10 Hz
+    mon = s.start("monitor", "magtensor-monitor", "monitor.xml")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 20)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
+                  "--pace", "real-time", "--wait-readers", "1")
+    acq.wait_log(r"event=state state=running", 20)
+    mon.wait_log(r"event=component_status name=compensation .*received=[1-9]", 20)
+    os.kill(acq.p.pid, signal.SIGSTOP)
+    try:
+        time.sleep(1.5)
+    finally:
+        os.kill(acq.p.pid, signal.SIGCONT)
+    m, i = comp.wait_log(r"event=requested_deadline_missed topic=magtensor/raw_array_sample count=\d+ "
+                         r"writers=(\S+)", 10)
+    comp.wait_log(r"event=requested_deadline_missed_ended topic=magtensor/raw_array_sample count=(\d+)", 10, i)
+    check(len([l for l in comp.lines if "event=requested_deadline_missed topic=magtensor/raw_array_sample" in l]) == 1,
+          "the missed deadline was logged more than once for one pause")
+    mon.wait_log(r"event=component_status name=compensation .*deadline_missed=[1-9]", 10)
+    acq.wait_log(r"event=pacing_slip", 10)
+    expect_clean_exit(acq, acq.wait_exit(30))
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(mon, mon.stop())
+    print(f"pause reported once by the compensator (writer {m.group(1)}), counted in its status")
+
+
 CASES = {
+    "frozen_tensor_reader": case_frozen_tensor_reader,
+    "incompatible_foreign_writer": case_incompatible_foreign_writer,
+    "deadline_when_paused": case_deadline_when_paused,
     "real_time_pacing": case_real_time_pacing,
     "liveliness_of_a_killed_component": case_liveliness_of_a_killed_component,
     "requests_drive_segments": case_requests_drive_segments,
