@@ -9,3 +9,11 @@ if(TARGET magtensor_evaluation)
     COMMAND magtensor-bench-identification --benchmark_min_time=0.01)
   set_tests_properties(bench.identification_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
+
+# magtensor-bench-pipeline: the suite's acquisition -> compensation path against a bare Fast
+# DDS writer -> relay -> reader, SHM and UDP loopback, 10 Hz .. the highest zero-loss rate
+# (issue 8). A program people run (README "Real-time path benchmark"), not a timed test.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(magtensor-bench-pipeline bench_pipeline.cpp)
+target_link_libraries(magtensor-bench-pipeline PRIVATE magtensor_idl nlohmann_json::nlohmann_json)
+target_compile_definitions(magtensor-bench-pipeline PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")

@@ -1,0 +1,592 @@
+// magtensor-bench-pipeline: the suite's real-time path against the middleware's own floor.
+//
+// For each transport (shared memory, UDP loopback) and rate (10 Hz, 100 Hz, 1 kHz, then
+// rising until samples are lost), two pipelines carry the same types with the same QoS
+// profiles (deploy/qos/magtensor.xml: *_10hz, *_100hz, *_1khz by rate):
+//   bare:  writer (plain Fast DDS, RawArraySample + NavigationState) -> relay (plain Fast DDS,
+//          RawArraySample in, TensorSample out, no arithmetic) -> probe
+//   suite: feeder (text lines on a pipe) -> magtensor-acquisition (stream source)
+//          -> magtensor-compensation -> probe
+// The probe (plain Fast DDS) takes tensors and measures latency = reception wall clock -
+// the sample's timestamp, which the bare writer / the feeder set from the wall clock when
+// they hand the sample over (one host, one clock). CPU per sample and peak RSS come from
+// /proc of each process (CPU counted from the first sample to the end of the drain).
+//
+// usage: magtensor-bench-pipeline [--out FILE.json] [--seconds S] [--domain D] [--bin DIR]
+//        [--qos FILE] [--scenario FILE] [--transports shm,udp] [--max-rates 2000,5000,...]
+// Internal roles (started by the benchmark itself): writer, relay, probe.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <nlohmann/json.hpp>
+
+#include "sensorPubSubTypes.h"
+#include "tensorPubSubTypes.h"
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop = true; }
+
+std::int64_t wallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+[[noreturn]] void die(const std::string& m) {
+  std::cerr << "magtensor-bench-pipeline: " << m << std::endl;
+  std::exit(1);
+}
+
+std::string profileFor(const std::string& kind, double rate) {
+  return kind + (rate <= 10 ? "_10hz" : rate <= 100 ? "_100hz" : "_1khz");
+}
+
+// ---- plain Fast DDS roles ---------------------------------------------------------------
+
+struct Dds {
+  Dds(const std::string& qos, int domain, const std::string& participant_profile) {
+    auto* f = fdds::DomainParticipantFactory::get_instance();
+    if (f->load_XML_profiles_file(qos) != ReturnCode_t::RETCODE_OK) die("cannot load " + qos);
+    p = f->create_participant_with_profile(domain, participant_profile);
+    if (!p) die("no participant from profile " + participant_profile);
+    pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  }
+  ~Dds() {
+    p->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
+  }
+  fdds::Topic* topic(const std::string& name, fdds::TypeSupport t) {
+    t.register_type(p);
+    return p->create_topic(name, t.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  }
+  fdds::DomainParticipant* p;
+  fdds::Publisher* pub;
+  fdds::Subscriber* sub;
+};
+
+struct MatchCounter : fdds::DataWriterListener, fdds::DataReaderListener {
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched = s.current_count;
+  }
+  std::atomic<int> matched{0};
+};
+
+// Writer: waits for "go" on stdin, then publishes N samples at the rate with absolute deadlines.
+int roleWriter(const std::string& qos, int domain, const std::string& pp, double rate, long n) {
+  Dds d(qos, domain, pp);
+  MatchCounter ml;
+  auto* raw = d.pub->create_datawriter_with_profile(
+      d.topic("magtensor/raw_array_sample", fdds::TypeSupport(new magtensor::msg::RawArraySamplePubSubType())),
+      profileFor("sensor", rate), &ml, fdds::StatusMask::publication_matched());
+  auto* nav = d.pub->create_datawriter_with_profile(
+      d.topic("magtensor/navigation", fdds::TypeSupport(new magtensor::msg::NavigationStatePubSubType())),
+      profileFor("sensor", rate));
+  if (!raw || !nav) die("writer: no DataWriter");
+  std::cerr << "event=writer_ready" << std::endl;
+  std::string go;
+  std::getline(std::cin, go);
+  magtensor::msg::RawArraySample s;
+  magtensor::msg::NavigationState v;
+  s.array_id(1);
+  v.array_id(1);
+  v.attitude().w(1.0);
+  const auto t0 = Clock::now();
+  for (long i = 0; i < n && !g_stop; ++i) {
+    std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(static_cast<std::int64_t>(i * 1e9 / rate)));
+    const std::int64_t now = wallNs();
+    s.sequence_number(i);
+    s.timestamp_ns(now);
+    for (int k = 0; k < 4; ++k) {
+      s.raw()[k].x(20000.0 + k + 1e-3 * i);
+      s.raw()[k].y(1000.0 + 2 * k);
+      s.raw()[k].z(45000.0 - 3 * k);
+    }
+    v.sequence_number(i);
+    v.timestamp_ns(now);
+    raw->write(&s);
+    nav->write(&v);
+  }
+  std::cerr << "event=writer_done" << std::endl;
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return 0;
+}
+
+// Relay: RawArraySample in, TensorSample out (sequence and timestamp copied), in the listener.
+struct Relay : fdds::DataReaderListener {
+  void on_data_available(fdds::DataReader* r) override {
+    magtensor::msg::RawArraySample s;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      t.array_id(s.array_id());
+      t.sequence_number(s.sequence_number());
+      t.source_timestamp_ns(s.timestamp_ns());
+      t.compensation_timestamp_ns(wallNs());
+      w->write(&t);
+    }
+  }
+  fdds::DataWriter* w = nullptr;
+  magtensor::msg::TensorSample t;
+};
+
+int roleRelay(const std::string& qos, int domain, const std::string& pp, double rate) {
+  Dds d(qos, domain, pp);
+  Relay relay;
+  relay.w = d.pub->create_datawriter_with_profile(
+      d.topic("magtensor/tensor", fdds::TypeSupport(new magtensor::msg::TensorSamplePubSubType())),
+      profileFor("tensor", rate));
+  auto* r = d.sub->create_datareader_with_profile(
+      d.topic("magtensor/raw_array_sample", fdds::TypeSupport(new magtensor::msg::RawArraySamplePubSubType())),
+      profileFor("sensor", rate), &relay, fdds::StatusMask::data_available());
+  if (!relay.w || !r) die("relay: no endpoints");
+  std::cerr << "event=relay_ready" << std::endl;
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  r->set_listener(nullptr);
+  return 0;
+}
+
+// Probe: takes tensors, records latency per sequence; prints one JSON line at SIGTERM.
+struct Probe : fdds::DataReaderListener {
+  explicit Probe(long n) : latency(static_cast<std::size_t>(n), -1) {}
+  void on_data_available(fdds::DataReader* r) override {
+    magtensor::msg::TensorSample t;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&t, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const std::int64_t now = wallNs();
+      std::lock_guard<std::mutex> l(m);
+      ++received;
+      const auto seq = t.sequence_number();
+      if (seq < latency.size() && latency[seq] < 0) latency[seq] = now - t.source_timestamp_ns();
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    if (s.current_count > 0) std::cerr << "event=probe_matched" << std::endl;
+  }
+  std::mutex m;
+  std::vector<std::int64_t> latency;
+  long received = 0;
+};
+
+int roleProbe(const std::string& qos, int domain, const std::string& pp, double rate, long n) {
+  Dds d(qos, domain, pp);
+  Probe probe(n);
+  auto* r = d.sub->create_datareader_with_profile(
+      d.topic("magtensor/tensor", fdds::TypeSupport(new magtensor::msg::TensorSamplePubSubType())),
+      profileFor("tensor", rate), &probe, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+  if (!r) die("probe: no reader");
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  r->set_listener(nullptr);
+  std::lock_guard<std::mutex> l(probe.m);
+  std::vector<std::int64_t> got;
+  for (auto v : probe.latency)
+    if (v >= 0) got.push_back(v);
+  std::sort(got.begin(), got.end());
+  auto q = [&](double p) { return got.empty() ? 0.0 : got[std::min(got.size() - 1, static_cast<std::size_t>(p * got.size()))] / 1e3; };
+  json j{{"received", probe.received}, {"distinct", got.size()}, {"latency_median_us", q(0.5)},
+         {"latency_p99_us", q(0.99)}, {"latency_max_us", got.empty() ? 0.0 : got.back() / 1e3}};
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+// ---- orchestration -----------------------------------------------------------------------
+
+struct Child {
+  pid_t pid = -1;
+  std::string name, log;
+  int stdin_fd = -1;  // write end of its stdin pipe (-1: none)
+  std::string out_file;
+};
+
+Child spawn(const std::string& name, const std::vector<std::string>& args, const std::string& dir, bool pipe_stdin) {
+  Child c;
+  c.name = name;
+  c.log = dir + "/" + name + ".log";
+  c.out_file = dir + "/" + name + ".out";
+  int fds[2] = {-1, -1};
+  if (pipe_stdin && pipe(fds) != 0) die("pipe");
+  c.pid = fork();
+  if (c.pid < 0) die("fork");
+  if (c.pid == 0) {
+    if (pipe_stdin) {
+      dup2(fds[0], 0);
+      close(fds[0]);
+      close(fds[1]);
+    } else {
+      int nul = open("/dev/null", O_RDONLY);
+      dup2(nul, 0);
+    }
+    int e = open(c.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int o = open(c.out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(e, 2);
+    dup2(o, 1);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  if (pipe_stdin) {
+    close(fds[0]);
+    c.stdin_fd = fds[1];
+  }
+  return c;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool waitLog(const Child& c, const std::string& pattern, double timeout_s) {
+  const std::regex rx(pattern);
+  const auto until = Clock::now() + std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
+  while (Clock::now() < until) {
+    if (std::regex_search(slurp(c.log), rx)) return true;
+    int st = 0;
+    if (waitpid(c.pid, &st, WNOHANG) == c.pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// utime + stime (s) and peak RSS (KiB) of a live process.
+double cpuSeconds(pid_t pid) {
+  std::string s = slurp("/proc/" + std::to_string(pid) + "/stat");
+  auto rp = s.rfind(')');
+  if (rp == std::string::npos) return 0;
+  std::istringstream in(s.substr(rp + 2));
+  std::string f;
+  std::vector<std::string> v;
+  while (in >> f) v.push_back(f);
+  if (v.size() < 13) return 0;
+  return (std::stod(v[11]) + std::stod(v[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+long peakRssKiB(pid_t pid) {
+  std::istringstream in(slurp("/proc/" + std::to_string(pid) + "/status"));
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
+
+void stopAll(std::vector<Child>& cs) {
+  for (auto& c : cs) {
+    if (c.stdin_fd >= 0) close(c.stdin_fd), c.stdin_fd = -1;
+    if (c.pid > 0) kill(c.pid, SIGTERM);
+  }
+  for (auto& c : cs) {
+    if (c.pid <= 0) continue;
+    for (int i = 0; i < 100; ++i) {
+      if (waitpid(c.pid, nullptr, WNOHANG) == c.pid) {
+        c.pid = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (c.pid > 0) {
+      kill(c.pid, SIGKILL);
+      waitpid(c.pid, nullptr, 0);
+      c.pid = -1;
+    }
+  }
+}
+
+struct Options {
+  std::string bin, qos, scenario, out, work;
+  double seconds = 3.0;
+  int domain = 210;
+  std::vector<std::string> transports{"shm", "udp"};
+  std::vector<double> max_rates{2000, 5000, 10000, 20000};
+};
+
+std::string participantProfile(const std::string& transport) {
+  return transport == "shm" ? "magtensor_participant_loopback_shm" : "magtensor_participant_loopback_udp";
+}
+
+void writeFile(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) die("cannot write " + path);
+}
+
+std::string line(long i, std::int64_t ts) {
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "1,%ld,%lld,survey,%.3f,1000,45000,%.3f,1002,44997,%.3f,1004,44994,%.3f,1006,44991,0,0,0,1,0,0,0\n", i,
+                static_cast<long long>(ts), 20000.0 + 1e-3 * i, 20001.0 + 1e-3 * i, 20002.0 + 1e-3 * i,
+                20003.0 + 1e-3 * i);
+  return b;
+}
+
+// One pipeline at one rate. Returns the figures (or {"error": ...}).
+json runOnce(const Options& o, const std::string& path, const std::string& transport, double rate) {
+  const long n = std::max(20L, static_cast<long>(std::llround(rate * o.seconds)));
+  const std::string pp = participantProfile(transport);
+  const std::string self = o.bin + "/magtensor-bench-pipeline";
+  const std::string dir = o.work + "/" + path + "-" + transport + "-" + std::to_string(static_cast<long>(rate));
+  mkdir(dir.c_str(), 0755);
+  const std::string dom = std::to_string(o.domain);
+  const std::string r = std::to_string(rate), ns = std::to_string(n);
+  std::vector<Child> cs;
+  cs.push_back(spawn("probe", {self, "probe", o.qos, dom, pp, r, ns}, dir, false));
+  Child* source = nullptr;
+  Child* middle = nullptr;
+  if (path == "bare") {
+    cs.push_back(spawn("relay", {self, "relay", o.qos, dom, pp, r}, dir, false));
+    cs.push_back(spawn("writer", {self, "writer", o.qos, dom, pp, r, ns}, dir, true));
+    middle = &cs[1];
+    source = &cs[2];
+  } else {
+    const std::string common = "  <dds domain=\"" + dom + "\" qos_file=\"" + o.qos + "\" participant_profile=\"" + pp +
+                               "\"/>\n  <status period_ms=\"1000\"/>\n  <log level=\"warn\"/>\n";
+    writeFile(dir + "/compensation.xml",
+              "<magtensor_component type=\"compensation\" name=\"bench-compensation\">\n" + common +
+                  "  <topic role=\"raw_sample\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
+                  "  <topic role=\"tensor\" profile=\"" + profileFor("tensor", rate) + "\"/>\n" +
+                  "  <compensation><array id=\"1\" scenario=\"" + o.scenario + "\"/></compensation>\n" +
+                  "</magtensor_component>\n");
+    writeFile(dir + "/acquisition.xml",
+              "<magtensor_component type=\"acquisition\" name=\"bench-acquisition\">\n" + common +
+                  "  <topic role=\"raw_sample\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
+                  "  <topic role=\"navigation\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
+                  "  <acquisition><source kind=\"stream\" stream=\"stdin\"/>\n" +
+                  "    <publish truth=\"false\" wait_for_readers=\"1\" reader_wait_ms=\"20000\"/>\n" +
+                  "    <at_end exit=\"false\" drain_ms=\"100\"/></acquisition>\n</magtensor_component>\n");
+    cs.push_back(spawn("compensation", {o.bin + "/magtensor-compensation", "--config", dir + "/compensation.xml"}, dir,
+                       false));
+    cs.push_back(spawn("acquisition", {o.bin + "/magtensor-acquisition", "--config", dir + "/acquisition.xml",
+                                       "--log-level", "info"},
+                       dir, true));
+    middle = &cs[1];
+    source = &cs[2];
+  }
+  json res{{"path", path}, {"transport", transport}, {"rate_hz", rate}, {"samples", n}};
+  const bool ready = waitLog(cs[0], "event=probe_matched", 30) &&
+                     (path == "bare" ? waitLog(*source, "event=writer_ready", 30)
+                                     : waitLog(*source, "event=readers_matched", 30));
+  if (!ready) {
+    stopAll(cs);
+    res["error"] = "processes did not discover each other (logs in " + dir + ")";
+    return res;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the relay's readers settle too
+  const double cpu0_src = cpuSeconds(source->pid), cpu0_mid = cpuSeconds(middle->pid);
+  const auto t0 = Clock::now();
+  if (path == "bare") {
+    const char go[] = "go\n";
+    if (write(source->stdin_fd, go, 3) != 3) die("writer stdin");
+    waitLog(*source, "event=writer_done", o.seconds * 3 + 30);
+  } else {
+    // The feeder: one line per sample at absolute deadlines, stamped when handed over.
+    for (long i = 0; i < n; ++i) {
+      std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(static_cast<std::int64_t>(i * 1e9 / rate)));
+      const std::string l = line(i, wallNs());
+      if (write(source->stdin_fd, l.data(), l.size()) != static_cast<ssize_t>(l.size())) die("acquisition stdin");
+    }
+  }
+  const double send_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // drain: repairs, queues
+  const double cpu_src = cpuSeconds(source->pid) - cpu0_src, cpu_mid = cpuSeconds(middle->pid) - cpu0_mid;
+  const long rss_src = peakRssKiB(source->pid), rss_mid = peakRssKiB(middle->pid), rss_probe = peakRssKiB(cs[0].pid);
+  stopAll(cs);
+  json probe;
+  try {
+    std::string out = slurp(cs[0].out_file);
+    probe = json::parse(out.substr(0, out.find('\n')));
+  } catch (...) {
+    res["error"] = "probe printed no result (logs in " + dir + ")";
+    return res;
+  }
+  const long distinct = probe["distinct"];
+  res["sent_in_s"] = send_s;
+  res["achieved_rate_hz"] = n / send_s;
+  res["received"] = distinct;
+  res["lost"] = n - distinct;
+  res["zero_loss"] = distinct == n && n / send_s >= 0.95 * rate;
+  res["latency_median_us"] = probe["latency_median_us"];
+  res["latency_p99_us"] = probe["latency_p99_us"];
+  res["latency_max_us"] = probe["latency_max_us"];
+  const std::string src_name = path == "bare" ? "writer" : "acquisition";
+  const std::string mid_name = path == "bare" ? "relay" : "compensation";
+  res["processes"] = {
+      {src_name, {{"cpu_us_per_sample", 1e6 * cpu_src / n}, {"cpu_percent_of_core", 100 * cpu_src / send_s},
+                  {"peak_rss_kib", rss_src}}},
+      {mid_name, {{"cpu_us_per_sample", 1e6 * cpu_mid / n}, {"cpu_percent_of_core", 100 * cpu_mid / send_s},
+                  {"peak_rss_kib", rss_mid}}},
+      {"probe", {{"peak_rss_kib", rss_probe}}}};
+  return res;
+}
+
+double ratio(const json& a, const json& b, const char* k) {
+  if (!a.contains(k) || !b.contains(k) || b[k].get<double>() == 0) return NAN;
+  return a[k].get<double>() / b[k].get<double>();
+}
+
+int orchestrate(const Options& o) {
+  json all{{"tool", "magtensor-bench-pipeline"}, {"seconds_per_run", o.seconds}, {"runs", json::array()}};
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  all["host"] = host;
+  all["cpus"] = std::thread::hardware_concurrency();
+  all["date_utc"] = [] {
+    char b[32];
+    std::time_t t = std::time(nullptr);
+    std::strftime(b, sizeof b, "%Y-%m-%dT%H:%MZ", std::gmtime(&t));
+    return std::string(b);
+  }();
+  std::printf("%-6s %-8s %-6s | %-22s | %-22s | %-22s | %s\n", "trans", "rate_Hz", "", "loss bare/suite",
+              "median us bare/suite", "p99 us bare/suite", "cpu us/sample writer|relay vs acq|comp");
+  json summary = json::object();
+  for (const auto& tr : o.transports) {
+    double best_bare = 0, best_suite = 0;
+    std::vector<double> rates{10, 100, 1000};
+    bool ladder_bare = true, ladder_suite = true;
+    for (double mr : o.max_rates) rates.push_back(mr);
+    for (double rate : rates) {
+      const bool ladder = rate > 1000;
+      json b, s;
+      if (!ladder || ladder_bare) b = runOnce(o, "bare", tr, rate);
+      if (!ladder || ladder_suite) s = runOnce(o, "suite", tr, rate);
+      auto ok = [](const json& j) { return !j.is_null() && j.value("zero_loss", false); };
+      if (ok(b)) best_bare = std::max(best_bare, rate);
+      if (ok(s)) best_suite = std::max(best_suite, rate);
+      if (ladder && !ok(b)) ladder_bare = false;
+      if (ladder && !ok(s)) ladder_suite = false;
+      json pair{{"transport", tr}, {"rate_hz", rate}, {"bare", b}, {"suite", s}};
+      if (!b.is_null() && !s.is_null()) {
+        pair["ratio_median"] = ratio(s, b, "latency_median_us");
+        pair["ratio_p99"] = ratio(s, b, "latency_p99_us");
+      }
+      all["runs"].push_back(pair);
+      auto f = [](const json& j, const char* k) {
+        return j.is_null() || !j.contains(k) ? std::string("-") : std::to_string(static_cast<long>(j[k].get<double>()));
+      };
+      auto cpu = [](const json& j, const char* p) {
+        if (j.is_null() || !j.contains("processes")) return std::string("-");
+        char b[32];
+        std::snprintf(b, sizeof b, "%.1f", j["processes"][p]["cpu_us_per_sample"].get<double>());
+        return std::string(b);
+      };
+      std::printf("%-6s %-8.0f %-6s | %10s / %-9s | %10s / %-9s | %10s / %-9s | %s|%s vs %s|%s\n", tr.c_str(), rate, "",
+                  f(b, "lost").c_str(), f(s, "lost").c_str(), f(b, "latency_median_us").c_str(),
+                  f(s, "latency_median_us").c_str(), f(b, "latency_p99_us").c_str(), f(s, "latency_p99_us").c_str(),
+                  cpu(b, "writer").c_str(), cpu(b, "relay").c_str(), cpu(s, "acquisition").c_str(),
+                  cpu(s, "compensation").c_str());
+      std::fflush(stdout);
+      if (ladder && !ladder_bare && !ladder_suite) break;
+    }
+    summary[tr] = {{"bare_max_zero_loss_hz", best_bare}, {"suite_max_zero_loss_hz", best_suite},
+                   {"ratio", best_bare > 0 ? best_suite / best_bare : NAN}};
+    std::printf("%-6s sustained zero-loss rate: bare %.0f Hz, suite %.0f Hz (ratio %.2f)\n", tr.c_str(), best_bare,
+                best_suite, best_bare > 0 ? best_suite / best_bare : NAN);
+  }
+  all["max_zero_loss"] = summary;
+  if (!o.out.empty()) {
+    std::ofstream f(o.out);
+    f << all.dump(2) << "\n";
+    std::printf("JSON: %s\n", o.out.c_str());
+  }
+  return 0;
+}
+
+std::string dirOf(const std::string& p) {
+  auto i = p.rfind('/');
+  return i == std::string::npos ? "." : p.substr(0, i);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  const std::string role = argc > 1 ? argv[1] : "";
+  if (role == "writer" && argc == 7)
+    return roleWriter(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]));
+  if (role == "relay" && argc == 6) return roleRelay(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]));
+  if (role == "probe" && argc == 7)
+    return roleProbe(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]));
+
+  Options o;
+  char exe[4096] = {0};
+  if (readlink("/proc/self/exe", exe, sizeof exe - 1) <= 0) die("no /proc/self/exe");
+  o.bin = dirOf(exe);
+  o.qos = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/qos/magtensor.xml";
+  o.scenario = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/scenarios/paper.xml";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto val = [&]() -> std::string {
+      if (i + 1 >= argc) die(a + " needs a value");
+      return argv[++i];
+    };
+    auto list = [](const std::string& v) {
+      std::vector<std::string> out;
+      std::stringstream s(v);
+      std::string x;
+      while (std::getline(s, x, ',')) out.push_back(x);
+      return out;
+    };
+    if (a == "--out") o.out = val();
+    else if (a == "--seconds") o.seconds = std::atof(val().c_str());
+    else if (a == "--domain") o.domain = std::atoi(val().c_str());
+    else if (a == "--bin") o.bin = val();
+    else if (a == "--qos") o.qos = val();
+    else if (a == "--scenario") o.scenario = val();
+    else if (a == "--transports") o.transports = list(val());
+    else if (a == "--max-rates") {
+      o.max_rates.clear();
+      for (const auto& r : list(val())) o.max_rates.push_back(std::atof(r.c_str()));
+    } else if (a == "--help" || a == "-h") {
+      std::printf("usage: magtensor-bench-pipeline [--out FILE.json] [--seconds S] [--domain D] [--bin DIR]\n"
+                  "       [--qos FILE] [--scenario FILE] [--transports shm,udp] [--max-rates 2000,5000,...]\n");
+      return 0;
+    } else die("unknown option " + a);
+  }
+  if (o.seconds <= 0) die("--seconds must be positive");
+  char tmpl[] = "/tmp/magtensor-bench-XXXXXX";
+  if (!mkdtemp(tmpl)) die("mkdtemp");
+  o.work = tmpl;
+  std::printf("work directory (process logs): %s\n", o.work.c_str());
+  return orchestrate(o);
+}
