@@ -18,9 +18,17 @@
     <!-- Loopback-only transports for tests and the one-host demo: shared memory, and UDPv4 bound
          to 127.0.0.1 only, so no packet (discovery multicast included) leaves this host. -->
     <transport_descriptors>
+      <!-- healthy_check_timeout_ms 50 (default 1000): Fast DDS marks a shared-memory port
+           whose listener stopped responding (a process frozen or starved) as broken and then,
+           inside the writer's send, re-checks it for up to this long. With the default a
+           SIGSTOPped reader stalled every other reader of the same writer for 1 s, several
+           times (tests/multiprocess: frozen_tensor_reader); 50 ms keeps that under one
+           sample period at 10 Hz. Listeners wake every third of it (~17 ms) to prove they
+           are alive. -->
       <transport_descriptor>
         <transport_id>magtensor_loopback_shm</transport_id>
         <type>SHM</type>
+        <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>magtensor_loopback_udp</transport_id>
