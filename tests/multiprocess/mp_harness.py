@@ -204,7 +204,9 @@ def case_replay_and_stream(s):
     rec2 = s.recorder("recorder-stream", "--timeout-ms", "60000")
     rec2.wait_log(r"event=tensor_writer_matched", 20)
     acq2 = s.start("acquisition-stream", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
-                   "--stream", f"tcp://127.0.0.1:{port}", "--wait-readers", "1")
+                   "--stream", f"tcp://127.0.0.1:{port}", "--pace", "fast", "--wait-readers", "1")
+    # (--pace fast: the whole file arrives in one burst, far above the 10 Hz profile; a fast
+    # replay paces itself to the readers' acknowledgments, a real-time stream would not.)
     conn, _ = server.accept()
     bad_at = 300
     payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:]) + "\n"
