@@ -69,6 +69,9 @@ class Identifier {
   Calibration identifyNow();
 
   std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
+  std::size_t attitudesKept() const { return attitude_.size(); }
+  // Attitudes kept for raw samples not (yet) collected: 10 s at 1 kHz.
+  static constexpr std::uint64_t kRecentAttitudes = 10000;
   std::size_t windowSamples() const { return window_.size(); }
   SegmentHealth manoeuvreHealth() const { return manoeuvre_track_.health; }
   SegmentHealth windowHealth() const { return window_track_.health; }
@@ -99,6 +102,7 @@ class Identifier {
   std::vector<RawSample> manoeuvre_, window_;
   std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
   Track manoeuvre_track_, window_track_;
+  std::uint64_t latest_nav_ = 0;
   SegmentKind open_ = SegmentKind::None;
   SegmentKind resumable_ = SegmentKind::None;  // ended by idle: the same kind continues it
   bool forced_manoeuvre_ = false, forced_window_ = false;

@@ -1,9 +1,10 @@
-// magtensor-monitor: watches the status topic. Logs every component's status, every state
-// change, and a component gone/returned/restarted from the status heartbeats themselves (gone
-// after 2.5 of the component's own status periods without a status: within 3 s of a kill at
-// the default 1 s period, also on Fast DDS 2.9.1 where liveliness misses it while other
-// participants are alive, #4373). Liveliness changes are logged too. Every line names the
-// component and its host. Runs until SIGINT/SIGTERM, or --duration-ms.
+// magtensor-monitor: watches the status topic. Logs every component's status, the QoS-event
+// counters each component reports, every state change, and a component gone/returned/restarted
+// from the status heartbeats themselves (gone after 2.5 of the component's own status periods
+// without a status: within 3 s of a kill at the default 1 s period, also on Fast DDS 2.9.1
+// where liveliness misses it while other participants are alive, #4373). Liveliness changes
+// are logged too. Every line names the component and its host. Runs until SIGINT/SIGTERM, or
+// --duration-ms.
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/heartbeat.hpp"
 #include "magtensor/dds/log.hpp"
@@ -71,6 +72,11 @@ int run(int argc, char** argv) {
             .kv("state", stateName(s.state())).kv("received", s.received()).kv("published", s.published())
             .kv("rejected", s.rejected()).kv("detail", s.detail().to_string());
         for (const auto& r : s.reject_reasons()) line.kv("rejected." + r.reason().to_string(), r.count());
+        line.kv("deadline_missed", s.deadline_missed()).kv("liveliness_changed", s.liveliness_changed())
+            .kv("incompatible_qos", s.incompatible_qos()).kv("sample_lost", s.sample_lost())
+            .kv("sample_rejected", s.sample_rejected()).kv("queue_dropped", s.queue_dropped());
+        for (const auto& e : s.qos_events())
+          line.kv("qos." + e.kind().to_string() + "[" + e.topic().to_string() + "]", e.count());
       },
       [](const eprosima::fastdds::dds::LivelinessChangedStatus& l) {
         dds::infoLog("liveliness_changed").kv("alive", l.alive_count).kv("not_alive", l.not_alive_count)

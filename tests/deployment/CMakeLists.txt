@@ -8,7 +8,7 @@ add_dependencies(deployment_test magtensor-launch magtensor-acquisition magtenso
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 foreach(name pipeline_multicast pipeline_unicast pipeline_discovery_server kill_compensator
-             monitor_names_dead_host link_cut)
+             monitor_names_dead_host link_cut late_host_calibration cut_during_manoeuvre identifier_swap)
   add_test(NAME multihost.${name}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/netns_harness.py ${name}
       --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR}

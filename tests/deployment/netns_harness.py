@@ -385,6 +385,78 @@ def case_link_cut(s):
           f"after the link returned; payload recorder {j['distinct_sequences']}/650 distinct, missing {j['missing']}")
 
 
+def case_late_host_calibration(s):
+    """The payload host starts after the calibration was published: its localiser and recorder
+    receive the current calibration (TRANSIENT_LOCAL across hosts) without any request."""
+    mission = s.launch("mission", "three-host/mission.xml")
+    mission.wait_log(r"event=component_started name=identification host=mission", 20)
+    sensor = s.launch("sensor", "three-host/sensor.xml")
+    mission.wait_log(r"component=identification event=calibration_published version=1 method=sensor-level", 90)
+    payload = s.launch("payload", "three-host/payload.xml")
+    t0 = time.monotonic()
+    payload.wait_log(r"component=localisation event=calibration_applied version=1 ", 30)
+    payload.wait_log(r"component=recorder event=calibration_received version=1 method=sensor-level", 30)
+    got = time.monotonic() - t0
+    check(sensor.p.poll() is None or sensor.p.returncode == 0, f"sensor host failed; log {sensor.log_path}")
+    print(f"late payload host got calibration 1 (sensor-level) {got:.1f} s after its launcher started")
+
+
+def case_cut_during_manoeuvre(s):
+    """The mission host (identifier) cut off for 10 s in the middle of the manoeuvre: the
+    identifier reports the broken segment and publishes no calibration from it; the
+    compensator applies none."""
+    mission = s.launch("mission", "three-host/mission.xml")
+    payload = s.launch("payload", "three-host/payload.xml")
+    payload.wait_log(r"event=component_started name=localisation", 20)
+    sensor = s.launch("sensor", "three-host/sensor.xml")
+    sensor.wait_log(r"component=acquisition event=readers_matched", 60)
+    time.sleep(10)  # 100 of the manoeuvre's 400 samples
+    s.net.cut("mission")
+    time.sleep(10)
+    s.net.restore("mission")
+    m, _ = mission.wait_log(r"component=identification event=segment_broken detail=\"?(manoeuvre: broken segment \([^)]*\))", 120)
+    check(sensor.wait_exit(150) == 0, f"sensor host failed; log {sensor.log_path}")
+    time.sleep(3)  # anything the identifier would still do
+    for line in mission.lines:
+        check("event=calibration_published" not in line, f"calibration from a broken segment: {line}")
+        check("component=compensation event=calibration_applied" not in line, f"applied: {line}")
+    print(f"cut during the manoeuvre: identifier reported {m.group(1)}, published nothing")
+
+
+def case_identifier_swap(s):
+    """The identifier on the mission host stopped, another method's identifier started on the
+    payload host: the compensator (mission, not restarted) applies the new calibration."""
+    mission = s.launch("mission", "three-host/mission.xml")
+    comp_pid, _ = pid_of(mission, "compensation")
+    ident_pid, _ = pid_of(mission, "identification")
+    sensor = s.launch("sensor", "three-host/sensor.xml")
+    mission.wait_log(r"component=compensation event=calibration_applied version=1 method=sensor-level", 90)
+    os.kill(ident_pid, signal.SIGTERM)  # stopped, not failed: its supervisor leaves it stopped
+    mission.wait_log(rf"event=component_exited name=identification host=mission pid={ident_pid} .*restart=no", 10)
+    check(sensor.wait_exit(60) == 0, f"sensor host failed; log {sensor.log_path}")
+    # Another method on another computer: a manifest of its own.
+    manifest = os.path.join(s.work, "payload-identifier.xml")
+    deploy = os.path.join(s.src, "deploy")
+    with open(manifest, "w") as f:
+        f.write(f"""<?xml version="1.0"?>
+<magtensor_host name="payload">
+  <dds domain="0" qos_file="{deploy}/qos/magtensor.xml"/>
+  <discovery mode="multicast"/>
+  <component name="identification-uf" config="{deploy}/config/identification-uniform-field.xml"/>
+</magtensor_host>
+""")
+    other = s.launch("payload", manifest, name="payload-identifier")
+    other.wait_log(r"component=identification-uf event=identifier_ready", 20)
+    sensor2 = s.launch("sensor", "three-host/sensor.xml", name="sensor-2")  # the next manoeuvre
+    m, _ = mission.wait_log(r"component=compensation event=calibration_applied version=(\d+) method=uniform-field "
+                            r"kind=\S+ identifier=identification-uf", 90)
+    check(int(m.group(1)) == 2, f"new calibration has version {m.group(1)}, expected 2 (above the 1 in use)")
+    for line in mission.lines:
+        check(not re.search(r"event=component_(died|restarting) name=compensation", line), f"compensator restarted: {line}")
+    check(sensor2.p.poll() is None or sensor2.p.returncode == 0, f"second sensor run failed; log {sensor2.log_path}")
+    print(f"identifier swapped across hosts: compensator pid {comp_pid} applied uniform-field version 2")
+
+
 def case_demo(s):
     """Not a test: the three-host example for a newcomer."""
     run_pipeline(s, {"multicast": "three-host", "unicast": "three-host-unicast",
@@ -399,6 +471,9 @@ CASES = {
     "kill_compensator": case_kill_compensator,
     "monitor_names_dead_host": case_monitor_names_dead_host,
     "link_cut": case_link_cut,
+    "late_host_calibration": case_late_host_calibration,
+    "cut_during_manoeuvre": case_cut_during_manoeuvre,
+    "identifier_swap": case_identifier_swap,
     "demo": case_demo,
 }
 
