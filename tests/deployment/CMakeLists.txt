@@ -18,6 +18,6 @@ endforeach()
 
 # cmake --install into a scratch prefix; the installed programs find their files there.
 add_test(NAME deployment.install
-  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-prefix
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${MAGTENSOR_SOURCE_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-prefix
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(deployment.install PROPERTIES TIMEOUT 120 LABELS deployment)

@@ -31,9 +31,12 @@ foreach(expect "${real_prefix}/bin/magtensor-compensation" "--config ${real_pref
     message(FATAL_ERROR "installed manifest's command lines lack '${expect}':\n${out}")
   endif()
 endforeach()
-if(out MATCHES "${BUILD}|/deploy/")
-  message(FATAL_ERROR "installed manifest refers to the build or source tree:\n${out}")
-endif()
+foreach(tree "${BUILD}/bin/" "${SOURCE}/deploy/")
+  string(FIND "${out}" "${tree}" at)
+  if(NOT at EQUAL -1)
+    message(FATAL_ERROR "installed manifest refers to ${tree}:\n${out}")
+  endif()
+endforeach()
 # A component given a config by name only reads the installed one, and that config's QoS file
 # (../qos/magtensor.xml relative to it) is the installed one: the monitor on the loopback
 # profile for a moment, in a domain no other test uses (199).

@@ -257,10 +257,12 @@ fdds::DomainParticipantQos participantQos(const ComponentConfig& c) {
 }  // namespace
 
 Participant::Participant(const ComponentConfig& common)
-    : domain_id_(common.domain), component_(common.name) {
+    : domain_id_(common.domain), component_(common.name), discovery_(std::make_unique<Discovery>()) {
   loadQosProfiles(common.qos_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant(common.domain, participantQos(common));
+  // As above: discovery callbacks only.
+  participant_ = factory->create_participant(common.domain, participantQos(common), discovery_.get(),
+                                             fdds::StatusMask::none());
   if (participant_ == nullptr)
     throw DdsError("cannot create a DomainParticipant in domain " + std::to_string(common.domain) +
                    " from profile '" + common.participant_profile + "' (discovery " + common.discovery.mode + ")");
