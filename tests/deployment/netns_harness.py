@@ -449,7 +449,7 @@ def case_identifier_swap(s):
     other.wait_log(r"component=identification-uf event=identifier_ready", 20)
     sensor2 = s.launch("sensor", "three-host/sensor.xml", name="sensor-2")  # the next manoeuvre
     m, _ = mission.wait_log(r"component=compensation event=calibration_applied version=(\d+) method=uniform-field "
-                            r"kind=\S+ identifier=identification-uf", 90)
+                            r"kind=\S+ identifier=identification-uf ", 90)
     check(int(m.group(1)) == 2, f"new calibration has version {m.group(1)}, expected 2 (above the 1 in use)")
     for line in mission.lines:
         check(not re.search(r"event=component_(died|restarting) name=compensation", line), f"compensator restarted: {line}")

@@ -394,6 +394,7 @@ void CommandLine::applyCommon(ComponentConfig& c) const {
     c.log_level = *log_level;
   }
   setLogLevel(parseLogLevel(c.log_level));  // every component honours the configured level
+  setLogComponent(c.name);  // log lines name the instance (two identifiers on one host differ)
 }
 
 }  // namespace magtensor::dds
