@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- magtensor-monitor (options: --help). -->
+<!-- magtensor-monitor (command-line options: run it with the help option; XML comments cannot hold a double hyphen). -->
 <magtensor_component type="monitor" name="monitor">
   <dds domain="0" qos_file="../qos/magtensor.xml" participant_profile="magtensor_participant"/>
   <log level="info"/>

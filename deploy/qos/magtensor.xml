@@ -22,6 +22,18 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- For interoperating with other DDS implementations on one host (Cyclone DDS confined to
+           loopback): UDPv4 on 127.0.0.1 only, no shared memory (other vendors do not speak Fast
+           DDS's SHM). maxInitialPeersRange 16: discovery is sent to the first 16 participant
+           ports of each initial peer, enough for a full suite plus tools on one host. -->
+      <transport_descriptor>
+        <transport_id>magtensor_interop_udp</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host),
@@ -35,13 +47,36 @@
 
     <!-- Same, confined to this host (the loopback transports above, built-in transports off):
          what the tests and the demo use (magtensor_launch.py passes it with
-         --participant-profile), so they never send to any address but loopback. -->
+         the participant-profile option), so they never send to any address but loopback. -->
     <participant profile_name="magtensor_participant_loopback">
       <rtps>
         <name>magtensor</name>
         <userTransports>
           <transport_id>magtensor_loopback_shm</transport_id>
           <transport_id>magtensor_loopback_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Interop on one host (idl/TOPICS.md, "Other DDS implementations"): UDPv4 on loopback
+         only, discovery by unicast to the initial peer 127.0.0.1 (loopback carries no multicast
+         here, and the default profile advertises only non-loopback addresses). Pair it with a
+         Cyclone DDS config of AllowMulticast false and Peer 127.0.0.1. -->
+    <participant profile_name="magtensor_participant_interop">
+      <rtps>
+        <name>magtensor</name>
+        <builtin>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>magtensor_interop_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -181,6 +216,15 @@
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): a TRANSIENT_LOCAL reader that matches later is
+           served at the next heartbeat, so a compensator or foreign reader joining late receives the current calibration within
+           about a tenth of a second (measured by tests/interop, 3 s with the default). -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Calibration requests (segment start/stop, identify now). RELIABLE: a lost "stop" would
@@ -220,6 +264,15 @@
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
+      <!-- Heartbeat every 0.1 s (default 3 s): a TRANSIENT_LOCAL reader that matches later is
+           served at the next heartbeat, so an operator console joining late receives the recent estimates within about a tenth
+           of a second (measured by tests/interop, 3 s with the default). -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <!-- Component status, one instance per component, published about once a second.
