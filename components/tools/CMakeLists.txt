@@ -11,3 +11,15 @@ add_executable(magtensor-monitor monitor_main.cpp)
 target_link_libraries(magtensor-monitor PRIVATE magtensor_dds)
 add_executable(magtensor-request request_main.cpp)
 target_link_libraries(magtensor-request PRIVATE magtensor_dds)
+
+# Topic tools: magtensor-echo, magtensor-record, magtensor-replay (JSON form of every topic,
+# nlohmann-json; recording format in RECORDING.md).
+find_package(nlohmann_json 3 REQUIRED)
+add_library(magtensor_topic_tools topic_json.cpp recording.cpp tool_cli.cpp)
+target_include_directories(magtensor_topic_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(magtensor_topic_tools PUBLIC magtensor_idl nlohmann_json::nlohmann_json)
+target_compile_definitions(magtensor_topic_tools PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+foreach(tool echo record replay)
+  add_executable(magtensor-${tool} ${tool}_main.cpp)
+  target_link_libraries(magtensor-${tool} PRIVATE magtensor_topic_tools magtensor_dds)
+endforeach()

@@ -1,0 +1,7 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- magtensor-record (command-line options: run it with the help option). Topic names and
+     profiles default to idl/TOPICS.md; override them with topic elements. -->
+<magtensor_component type="record" name="record">
+  <dds domain="0" qos_file="../qos/magtensor.xml" participant_profile="magtensor_participant"/>
+  <log level="info"/>
+</magtensor_component>

@@ -1,0 +1,239 @@
+#!/usr/bin/env python3
+"""Tests of the topic tools magtensor-echo, magtensor-record and magtensor-replay (and
+magtensor-report when given), on loopback in the test's own DDS domain, with the real processes.
+
+  errors        --help; unknown topic, bad option values, unreadable or malformed recordings:
+                a clear message naming what is wrong and a non-zero exit code
+  echo          JSON lines and table output of a live run; --count, --array-id, --rate
+  record_replay a run recorded (raw samples, navigation, tensors) and replayed into a fresh
+                compensator: the tensors equal the recorded ones; --rate scales the timing; a
+                bad line is reported by file and line and the good lines are still replayed
+
+usage: tools_test.py CASE --bin DIR --source DIR --domain N --work DIR
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
+from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+
+
+class Session:
+    def __init__(self, o):
+        self.o = o
+        self.procs = []
+        self.cfg = os.path.join(o.source, "deploy", "config")
+        os.makedirs(o.work, exist_ok=True)
+        self.shm_before = shm_files()
+
+    def start(self, name, exe, config, *extra):
+        args = [os.path.join(self.o.bin, exe), *self.positional(extra), "--config", os.path.join(self.cfg, config),
+                "--domain", str(self.o.domain), *self.options(extra)]
+        p = Proc(name, args, self.o.work)
+        self.procs.append(p)
+        return p
+
+    @staticmethod
+    def positional(extra):
+        return [a for a in extra[:1] if not a.startswith("-")]
+
+    @staticmethod
+    def options(extra):
+        return list(extra[1:]) if extra and not extra[0].startswith("-") else list(extra)
+
+    def run(self, name, args, timeout=30):
+        p = Proc(name, [os.path.join(self.o.bin, args[0]), *args[1:]], self.o.work)
+        self.procs.append(p)
+        return p, p.wait_exit(timeout)
+
+
+def ok(p, rc):
+    check(rc == 0, f"{p.name} exited with {rc}; log: {p.log_path}")
+
+
+def read_jsonl(path):
+    with open(path) as f:
+        lines = f.read().splitlines()
+    return json.loads(lines[0]), [json.loads(l) for l in lines[1:] if l]
+
+
+def case_errors(s):
+    for tool in ("magtensor-echo", "magtensor-record", "magtensor-replay"):
+        p, rc = s.run(tool + "-help", [tool, "--help"])
+        check(rc == 0 and "usage: " + tool in p.stdout and "--config FILE" in p.stdout, f"{tool} --help: {p.stdout!r}")
+    cases = [
+        ("echo-bad-topic", ["magtensor-echo", "tensors"], 2, r"unknown topic 'tensors'; known: raw_sample, navigation"),
+        ("echo-no-topic", ["magtensor-echo"], 2, r"expected one TOPIC"),
+        ("echo-bad-format", ["magtensor-echo", "tensor", "--format", "xml"], 2, r"--format 'xml': expected json or table"),
+        ("echo-array-status", ["magtensor-echo", "status", "--array-id", "1"], 2, r"topic 'status' has no array_id key"),
+        ("echo-bad-count", ["magtensor-echo", "tensor", "--count", "x"], 2, r"--count"),
+        ("record-no-out", ["magtensor-record"], 2, r"--out DIR is required"),
+        ("record-bad-topic", ["magtensor-record", "--out", os.path.join(s.o.work, "r"), "--topics", "tensor,bogus"], 2,
+         r"--topics: unknown topic 'bogus'"),
+        ("replay-missing", ["magtensor-replay", os.path.join(s.o.work, "nowhere")], 2, r"nowhere' is not a directory"),
+    ]
+    bad_header = os.path.join(s.o.work, "bad-header")
+    os.makedirs(bad_header, exist_ok=True)
+    with open(os.path.join(bad_header, "tensor.jsonl"), "w") as f:
+        f.write('{"magtensor_recording":1,"role":"tensor","type":"magtensor::msg::Calibration"}\n')
+    cases.append(("replay-bad-header", ["magtensor-replay", bad_header], 2,
+                  r"tensor\.jsonl:1: not a magtensor recording header for role 'tensor'"))
+    unreadable = os.path.join(s.o.work, "unreadable")
+    os.makedirs(unreadable, exist_ok=True)
+    with open(os.path.join(unreadable, "status.jsonl"), "w") as f:
+        f.write("")
+    cases.append(("replay-empty", ["magtensor-replay", unreadable], 2, r"status\.jsonl:1: empty file"))
+    for name, args, want_rc, pattern in cases:
+        p, rc = s.run(name, args + ["--domain", str(s.o.domain)])
+        check(rc == want_rc, f"{name}: exit {rc}, expected {want_rc}; log: {p.log_path}")
+        p.wait_log(pattern, 5)
+    print(f"--help of 3 tools; {len(cases)} bad inputs refused with a message and exit code 2")
+
+
+def case_echo(s):
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 30)
+    js = s.start("echo-json", "magtensor-echo", "echo.xml", "tensor", "--count", "650", "--array-id", "1",
+                 "--timeout-ms", "120000")
+    tb = s.start("echo-table", "magtensor-echo", "echo.xml", "raw_sample", "--format", "table", "--count", "5")
+    other = s.start("echo-other-array", "magtensor-echo", "echo.xml", "tensor", "--array-id", "7")
+    slow = s.start("echo-rate", "magtensor-echo", "echo.xml", "magtensor/tensor", "--rate", "2")
+    for p in (js, other, slow):
+        p.wait_log(r"event=matched writers=1", 30)  # the compensator's tensor writer
+    tb.wait_log(r"event=echo_started", 30)
+    t0 = time.monotonic()
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
+                  "--wait-readers", "2")  # compensation + echo-table
+    ok(acq, acq.wait_exit(120))
+    ok(js, js.wait_exit(60))
+    ok(tb, tb.wait_exit(30))
+    elapsed = time.monotonic() - t0
+    lines = [json.loads(l) for l in js.stdout.splitlines()]
+    check(len(lines) == 650, f"--count 650 printed {len(lines)} lines")
+    check([l["sequence_number"] for l in lines] == list(range(650)), "JSON lines are not sequences 0..649 in order")
+    check(all(l["array_id"] == 1 and len(l["raw_gradient"]["m"]) == 9 and "calibration_method" in l for l in lines),
+          "JSON lines lack the IDL members")
+    rows = tb.stdout.splitlines()
+    check(len(rows) == 6, f"table: expected a header and 5 rows, got {len(rows)}")
+    header = rows[0].split("\t")
+    check("/raw/0/x" in header and "/sequence_number" in header and "/phase" in header, f"table header {header}")
+    seq_col = header.index("/sequence_number")
+    check([r.split("\t")[seq_col] for r in rows[1:]] == ["0", "1", "2", "3", "4"], "table rows are not sequences 0..4")
+    for p in (other, slow):
+        ok(p, p.stop())
+    check(other.stdout == "", f"--array-id 7 printed tensors of array 1: {other.stdout[:200]!r}")
+    n_slow = len(slow.stdout.splitlines())
+    # 650 tensors arrived within `elapsed` seconds; at most 2 per second may be printed.
+    check(1 <= n_slow <= 2 * elapsed + 1, f"--rate 2 printed {n_slow} tensors in {elapsed:.1f} s")
+    ok(comp, comp.stop())
+    print(f"echo: 650 JSON lines in sequence order (--count, --array-id 1), table header + 5 rows, "
+          f"--array-id 7 printed none, --rate 2 printed {n_slow} in {elapsed:.1f} s")
+
+
+def case_record_replay(s):
+    rec_dir = os.path.join(s.o.work, "recording")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    comp.wait_log(r"event=state state=running", 30)
+    rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
+                  "--topics", "raw_sample,navigation,tensor", "--until", "tensor=650", "--timeout-ms", "120000")
+    rec.wait_log(r"event=matched topic=tensor writers=1", 30)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--truth", "false",
+                  "--wait-readers", "2")  # compensation + record
+    ok(acq, acq.wait_exit(120))
+    ok(rec, rec.wait_exit(60))
+    ok(comp, comp.stop())
+    hdr, raws = read_jsonl(os.path.join(rec_dir, "raw_sample.jsonl"))
+    check(hdr["type"] == "magtensor::msg::RawArraySample" and hdr["units"]["raw"].startswith("nT"),
+          f"raw_sample header lacks type or units: {hdr}")
+    _, navs = read_jsonl(os.path.join(rec_dir, "navigation.jsonl"))
+    _, tensors = read_jsonl(os.path.join(rec_dir, "tensor.jsonl"))
+    check(len(raws) == len(navs) == len(tensors) == 650, f"recorded {len(raws)} raw, {len(navs)} nav, {len(tensors)} tensors")
+
+    def strip(ts):
+        out = {}
+        for t in ts:
+            t = dict(t["sample"])
+            t.pop("compensation_timestamp_ns")
+            out[t["sequence_number"]] = t
+        return out
+    original = strip(tensors)
+    span_s = (raws[-1]["t_ns"] - raws[0]["t_ns"]) / 1e9
+
+    # Replay 1: as fast as acknowledged into a fresh compensator.
+    def replay(name, *opts, recording=rec_dir, expect_rc=0, expect_tensors=650):
+        comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml")
+        comp.wait_log(r"event=state state=running", 30)
+        out = os.path.join(s.o.work, name)
+        r = s.start(f"record-{name}", "magtensor-record", "record.xml", "--out", out, "--topics", "tensor",
+                    "--until", f"tensor={expect_tensors}", "--timeout-ms", "120000")
+        r.wait_log(r"event=matched topic=tensor writers=1", 30)
+        t0 = time.monotonic()
+        rp = s.start(f"replay-{name}", "magtensor-replay", "replay.xml", recording, "--topics", "raw_sample,navigation",
+                     "--wait-readers", "raw_sample=1", *opts)
+        rc = rp.wait_exit(180)
+        elapsed = time.monotonic() - t0
+        check(rc == expect_rc, f"replay {name} exited {rc}, expected {expect_rc}; log {rp.log_path}")
+        ok(r, r.wait_exit(60))
+        ok(comp, comp.stop())
+        return rp, strip(read_jsonl(os.path.join(out, "tensor.jsonl"))[1]), elapsed
+
+    _, fast, _ = replay("fast", "--rate", "0")
+    check(fast == original, f"replayed tensors differ: {sum(1 for k in original if fast.get(k) != original[k])} of 650")
+    # Replay 2: at a quarter of the recorded rate it takes about 4x the recorded span.
+    _, slow, elapsed = replay("quarter", "--rate", "0.25")
+    check(slow == original, "tensors of the rate-0.25 replay differ")
+    check(elapsed >= 4 * span_s * 0.95, f"--rate 0.25 took {elapsed:.2f} s for a {span_s:.2f} s recording")
+    # Replay 3: a recording with a bad line: named by file and line, the other 649 samples replayed.
+    bad_dir = os.path.join(s.o.work, "bad-recording")
+    os.makedirs(bad_dir, exist_ok=True)
+    for t in ("raw_sample", "navigation"):
+        with open(os.path.join(rec_dir, t + ".jsonl")) as f:
+            lines = f.read().splitlines()
+        if t == "raw_sample":
+            bad = json.loads(lines[11])
+            del bad["sample"]["raw"]
+            lines[11] = json.dumps(bad)  # line 12 of the file: sequence 10
+        with open(os.path.join(bad_dir, t + ".jsonl"), "w") as f:
+            f.write("\n".join(lines) + "\n")
+    rp, partial, _ = replay("bad", "--rate", "0", recording=bad_dir, expect_rc=4, expect_tensors=649)
+    rp.wait_log(r"raw_sample\.jsonl:12: missing member 'raw'", 5)
+    check(sorted(partial) == [k for k in range(650) if k != 10], "good lines around the bad one were not all replayed")
+    check(all(partial[k] == original[k] for k in partial), "tensors of the partial replay differ")
+    print(f"recorded 650 raw/navigation/tensor samples ({span_s:.2f} s); replays: fast 650/650 equal, "
+          f"rate 0.25 in {elapsed:.2f} s 650/650 equal, bad line 12 named and 649/649 others equal")
+
+
+CASES = {"errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case", choices=sorted(CASES))
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--domain", type=int, required=True)
+    ap.add_argument("--work", required=True)
+    o = ap.parse_args()
+    s = Session(o)
+    failure = None
+    try:
+        CASES[o.case](s)
+    except LaunchError as e:
+        failure = str(e)
+    except Exception as e:  # a harness bug: still clean up
+        failure = f"{type(e).__name__}: {e}"
+    problems, left = stop_and_clean(s.procs, s.shm_before, o.domain)
+    if left:
+        problems.append(f"shared-memory files left behind (removed now): {left}")
+    if failure:
+        print("FAILED:", failure)
+    for p in problems:
+        print("FAILED:", p)
+    return 1 if failure or problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
