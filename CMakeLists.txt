@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(magtensor VERSION 0.1.0 LANGUAGES CXX)
+project(magtensor VERSION 0.1.0 LANGUAGES CXX C)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,6 +31,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
 endif()
 add_subdirectory(components)
+# Minimal subscribers for integrators (Fast DDS C++, Cyclone DDS C), run by tests/interop.
+add_subdirectory(examples)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -30,3 +30,27 @@ set_target_properties(magtensor_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Consumers include "magtensor_idl/sensor.h" etc.
 target_include_directories(magtensor_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated ${idl_out})
 target_link_libraries(magtensor_idl PUBLIC fastcdr fastrtps)
+
+# The same IDL for Eclipse Cyclone DDS (C, Cyclone's idlc), for the interop tests and the
+# Cyclone example: what a foreign application builds. Generated into the build tree only.
+# Cyclone DDS is part of the stack (deploy/setup.sh): required, so its tests never go missing.
+find_package(CycloneDDS REQUIRED)
+find_program(IDLC idlc REQUIRED)
+set(cyc_out ${CMAKE_CURRENT_BINARY_DIR}/generated/cyclone)
+set(cyc_sources)
+foreach(name ${MAGTENSOR_IDL_NAMES})
+  list(APPEND cyc_sources ${cyc_out}/${name}.c)
+endforeach()
+add_custom_command(
+  OUTPUT ${cyc_sources}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${cyc_out}
+  COMMAND sh -c "for f in \"$@\"; do \"$0\" -I \"${CMAKE_CURRENT_SOURCE_DIR}\" -o \"${cyc_out}\" \"$f\" || exit 1; done"
+          ${IDLC} ${idl_files}
+  DEPENDS ${idl_files}
+  COMMENT "idlc: generating Cyclone DDS C types from idl/*.idl"
+  VERBATIM)
+add_library(magtensor_idl_cyclone STATIC ${cyc_sources})
+target_compile_options(magtensor_idl_cyclone PRIVATE -w)
+target_include_directories(magtensor_idl_cyclone PUBLIC ${cyc_out})
+target_link_libraries(magtensor_idl_cyclone PUBLIC CycloneDDS::ddsc)
+set_target_properties(magtensor_idl_cyclone PROPERTIES C_STANDARD 11 POSITION_INDEPENDENT_CODE ON)
