@@ -62,8 +62,16 @@ def main():
     results = []
     failures = []
     loc_result = None
+    report_index = None
+    recording = None
     try:
         print(f"magtensor demo: scenario {scenario}, domain {o.domain}, pace {o.pace}")
+        # The whole demo is also recorded topic by topic (magtensor-record) and reported on at
+        # the end (magtensor-report: figures + index.html).
+        recording = os.path.join(o.out, "recording")
+        bag = start("record", "magtensor-record", "record.xml", "--out", recording,
+                    "--topics", "tensor,truth,calibration,target_estimate,status")
+        bag.wait_log(r"event=record_started", 20)
         comp = start("compensation", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 20)
         applied_from = 0
@@ -126,6 +134,11 @@ def main():
             check(ident.stop() == 0, f"{ident.name} did not stop cleanly")
             check(loc.stop() == 0, "localisation did not stop cleanly")
         check(comp.stop() == 0, "compensation did not stop cleanly")
+        check(bag.stop() == 0, f"magtensor-record did not stop cleanly; log {bag.log_path}")
+        rep = Proc("report", [os.path.join(bin_dir, "magtensor-report"), recording], o.out)
+        procs.append(rep)
+        check(rep.wait_exit(180) == 0, f"magtensor-report failed; log {rep.log_path}")
+        report_index = os.path.join(recording, "report", "index.html")
     except LaunchError as e:
         failures.append(str(e))
     finally:
@@ -158,6 +171,9 @@ def main():
               f"(log: {o.out}/localisation.log).")
     else:
         print("\nLocalisation: no magtensor-localisation in this build.")
+    if report_index:
+        print(f"\nRecording of every run: {recording}/ROLE.jsonl (magtensor-record; replay with magtensor-replay); "
+              f"report: {report_index}")
     print(f"\nRecorded data: {o.out}/tensors-METHOD.csv (tensors from DDS), raw-METHOD.csv (raw samples, "
           f"replayable with magtensor-acquisition --source csv), *.log (structured logs of every process)")
     print(f"Finished in {time.monotonic() - t0:.1f} s.")

@@ -4,7 +4,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(tools_cases
   errors 205
   echo 206
-  record_replay 207)
+  record_replay 207
+  report 208)
 while(tools_cases)
   list(POP_FRONT tools_cases name domain)
   add_test(NAME tools.${name}

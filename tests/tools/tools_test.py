@@ -64,6 +64,8 @@ def case_errors(s):
     for tool in ("magtensor-echo", "magtensor-record", "magtensor-replay"):
         p, rc = s.run(tool + "-help", [tool, "--help"])
         check(rc == 0 and "usage: " + tool in p.stdout and "--config FILE" in p.stdout, f"{tool} --help: {p.stdout!r}")
+    p, rc = s.run("report-help", ["magtensor-report", "--help"])
+    check(rc == 0 and "usage: magtensor-report" in p.stdout, f"magtensor-report --help: {p.stdout!r}")
     cases = [
         ("echo-bad-topic", ["magtensor-echo", "tensors"], 2, r"unknown topic 'tensors'; known: raw_sample, navigation"),
         ("echo-no-topic", ["magtensor-echo"], 2, r"expected one TOPIC"),
@@ -206,7 +208,101 @@ def case_record_replay(s):
           f"rate 0.25 in {elapsed:.2f} s 650/650 equal, bad line 12 named and 649/649 others equal")
 
 
-CASES = {"errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    check(head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", f"{path} is not a PNG")
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def case_report(s):
+    """magtensor-report renders a recording of a full run (tensors, truth, calibration, target
+    estimates): every figure a PNG of sensible size, linked from index.html, its plotted values
+    those of the recording; malformed recordings are refused naming file and line."""
+    rec_dir = os.path.join(s.o.work, "recording")
+    loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
+    rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
+                  "--topics", "tensor,truth,calibration,target_estimate")
+    loc.wait_log(r"event=tensor_writer_matched", 30)
+    ident.wait_log(r"event=identifier_ready", 30)
+    rec.wait_log(r"event=matched topic=tensor writers=1", 30)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--wait-readers", "2")
+    ok(acq, acq.wait_exit(120))
+    loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
+    n_est = sum(1 for l in loc.lines if "event=target_estimate " in l)
+
+    def lines(role):
+        try:
+            with open(os.path.join(rec_dir, role + ".jsonl")) as f:
+                return sum(1 for _ in f) - 1
+        except OSError:
+            return 0
+    deadline = time.monotonic() + 60
+    while not (lines("tensor") >= 650 and lines("truth") >= 650 and lines("target_estimate") >= n_est):
+        check(time.monotonic() < deadline, "recording incomplete after 60 s")
+        time.sleep(0.1)
+    ok(rec, rec.stop())
+    for p in (loc, comp, ident):
+        ok(p, p.stop())
+    out = os.path.join(s.o.work, "report")
+    p, rc = s.run("report", ["magtensor-report", rec_dir, "--out", out], 120)
+    check(rc == 0, f"magtensor-report exited {rc}; log {p.log_path}")
+    figs = json.loads(p.stdout.strip().splitlines()[-1])["figures"]
+    want = [f"component_{c}.png" for c in ("Gxx", "Gxy", "Gxz", "Gyy", "Gyz")] + ["norm.png", "methods.png", "track.png"]
+    check(figs == want, f"figures {figs}, expected {want}")
+    with open(os.path.join(out, "index.html")) as f:
+        page = f.read()
+    for fig in want:
+        w, h = png_size(os.path.join(out, fig))
+        size = os.path.getsize(os.path.join(out, fig))
+        check(w >= 600 and h >= 300 and 10_000 <= size <= 2_000_000, f"{fig}: {w}x{h}, {size} bytes")
+        check(f'<img src="{fig}"' in page, f"index.html does not link {fig}")
+    plotted = json.load(open(os.path.join(out, "plotted.json")))
+    tensors = [t["sample"] for t in read_jsonl(os.path.join(rec_dir, "tensor.jsonl"))[1]]
+    truth = {t["sample"]["sequence_number"]: t["sample"] for t in read_jsonl(os.path.join(rec_dir, "truth.jsonl"))[1]}
+    ests = [e["sample"] for e in read_jsonl(os.path.join(rec_dir, "target_estimate.jsonl"))[1]]
+    check(len(ests) == n_est, f"recorded {len(ests)} estimates, the localiser logged {n_est}")
+    for name, k in (("Gxx", 0), ("Gxy", 1), ("Gxz", 2), ("Gyy", 4), ("Gyz", 5)):
+        d = plotted[f"component_{name}.png"]
+        check(d["sequence"] == [t["sequence_number"] for t in tensors], f"{name}: plotted sequences differ")
+        check(d["before"] == [t["raw_gradient"]["m"][k] for t in tensors], f"{name}: plotted G' differs")
+        check(d["after"] == [t["compensated_gradient"]["m"][k] if t["compensated_valid"] else None for t in tensors],
+              f"{name}: plotted G-hat differs")
+        check(d["truth"] == [truth[t["sequence_number"]]["gradient_ideal"]["m"][k] for t in tensors],
+              f"{name}: plotted truth differs")
+    norm = plotted["norm.png"]
+    check(all(abs(b - t["raw_invariants"]["contraction"]) <= 1e-9 * max(1, b) for b, t in zip(norm["before"], tensors)),
+          "plotted norm differs from the tensors' contraction invariant")
+    m = plotted["methods.png"]
+    check(m["labels"] == ["v1 sensor-level"], f"methods: {m['labels']}")
+    valid = [t for t in tensors if t["compensated_valid"]]
+    check(m["samples"] == [len(valid)], f"methods: {m['samples']} tensors, {len(valid)} compensated")
+    check(m["after"][0] < 0.1 * m["before"][0], f"compensation did not reduce the error: {m}")
+    tr = plotted["track.png"]
+    check(tr["north"] == [e["position"]["x"] for e in ests] and tr["east"] == [e["position"]["y"] for e in ests],
+          "plotted estimates differ from the recorded ones")
+    with_cov = sum(1 for e in ests if e["position_covariance"]["m"][0] > 0 and e["position_covariance"]["m"][4] > 0)
+    check(tr["ellipses"] == with_cov and with_cov > 0, f"{tr['ellipses']} ellipses drawn, {with_cov} estimates have a covariance")
+    # Malformed recordings: refused, naming file and line.
+    bad = os.path.join(s.o.work, "bad")
+    os.makedirs(bad, exist_ok=True)
+    with open(os.path.join(rec_dir, "tensor.jsonl")) as f:
+        text = f.read().splitlines()
+    with open(os.path.join(bad, "tensor.jsonl"), "w") as f:
+        f.write("\n".join(text[:5] + ["{not json"] + text[5:]) + "\n")
+    for name, args, pattern in (("report-bad", ["magtensor-report", bad], r"tensor\.jsonl:6: malformed sample line"),
+                                ("report-missing", ["magtensor-report", os.path.join(s.o.work, "nowhere")],
+                                 r"nowhere' is not a directory")):
+        p, rc = s.run(name, args, 60)
+        check(rc == 2, f"{name}: exit {rc}, expected 2")
+        p.wait_log(pattern, 5)
+    print(f"report: {len(want)} PNGs (sizes checked), index.html links them, plotted values equal the recording "
+          f"(650 tensors, {len(ests)} estimates); RMS error {m['before'][0]:.3f} -> {m['after'][0]:.4f} nT/m")
+
+
+CASES = {"report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
 
 
 def main():
