@@ -121,6 +121,7 @@ int run(int argc_in, char** argv_in) {
   const bool tty = isatty(STDERR_FILENO);
   const auto start = steady_clock::now();
   std::size_t sent = 0;
+  std::map<std::string, std::uint64_t> unacked;
   auto last_progress = start;
   for (const auto& s : rec.samples) {
     if (rate > 0) {
@@ -133,8 +134,9 @@ int run(int argc_in, char** argv_in) {
       break;
     }
     if (!writers.at(s.role).write(s.sample)) throw std::runtime_error("cannot write a '" + s.role + "' sample");
-    // As fast as acknowledged: never overrun the readers' history.
-    if (rate == 0) writers.at(s.role).wait_acks(milliseconds(static_cast<long>(timeout_ms)));
+    // As fast as acknowledged: never run further ahead of the readers than half the 10 Hz
+    // profiles' history (like the acquisition's flow_window), per writer.
+    if (rate == 0 && ++unacked[s.role] % 50 == 0) writers.at(s.role).wait_acks(milliseconds(static_cast<long>(timeout_ms)));
     ++sent;
     if (tty && steady_clock::now() - last_progress > milliseconds(200)) {
       last_progress = steady_clock::now();

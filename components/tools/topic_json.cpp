@@ -113,13 +113,18 @@ void from_json(const json& j, TargetEstimate& v) { EST(FROM) }
 #define REJ(X) X(reason) X(count)
 void to_json(json& j, const RejectCount& v) { REJ(TO) }
 void from_json(const json& j, RejectCount& v) { REJ(FROM) }
+#define QOSEV(X) X(topic) X(kind) X(count)
+void to_json(json& j, const QosEventCount& v) { QOSEV(TO) }
+void from_json(const json& j, QosEventCount& v) { QOSEV(FROM) }
 #define STATUS(X)                                                                                               \
   X(component_name) X(host) X(process_id) X(timestamp_ns) X(state) X(detail) X(received) X(published) \
-  X(rejected) X(reject_reasons)
+  X(rejected) X(reject_reasons) X(deadline_missed) X(liveliness_changed) X(incompatible_qos) X(sample_lost)  \
+  X(sample_rejected) X(queue_dropped) X(qos_events)
 void to_json(json& j, const ComponentStatus& v) { STATUS(TO) }
 void from_json(const json& j, ComponentStatus& v) {
   STATUS(FROM)
   if (v.reject_reasons().size() > 16) throw std::invalid_argument("member 'reject_reasons': more than 16 (the IDL bound)");
+  if (v.qos_events().size() > 32) throw std::invalid_argument("member 'qos_events': more than 32 (the IDL bound)");
 }
 #undef TO
 #undef FROM

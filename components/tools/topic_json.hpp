@@ -55,6 +55,7 @@ MAGTENSOR_JSON_DECLARE(CalibrationRequest)
 MAGTENSOR_JSON_DECLARE(TargetEstimate)
 MAGTENSOR_JSON_DECLARE(ComponentState)
 MAGTENSOR_JSON_DECLARE(RejectCount)
+MAGTENSOR_JSON_DECLARE(QosEventCount)
 MAGTENSOR_JSON_DECLARE(ComponentStatus)
 #undef MAGTENSOR_JSON_DECLARE
 }  // namespace magtensor::msg

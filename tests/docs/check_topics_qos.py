@@ -55,8 +55,9 @@ def profile_cells(p, side):
             (f", announced every {seconds(ann)}" if ann is not None and side == "writer" else "")
     hb = duration(find(p, "times/heartbeatPeriod"))
     heartbeat = "n/a" if side == "reader" else ("—" if hb is None else seconds(hb))
+    resp = duration(find(p, "times/nackResponseDelay" if side == "writer" else "times/heartbeatResponseDelay"))
     return [rel.text if rel is not None else "—", dur.text if dur is not None else "—", history,
-            "—" if dl is None else seconds(dl), live, heartbeat]
+            "—" if dl is None else seconds(dl), live, heartbeat, "—" if resp is None else seconds(resp)]
 
 
 def expected_rows(qos_file):

@@ -155,6 +155,15 @@ static void write_status(FILE* f, const magtensor_msg_ComponentStatus* s) {
     fputs(i ? ",{\"reason\":" : "{\"reason\":", f); jstr(f, s->reject_reasons._buffer[i].reason);
     fprintf(f, ",\"count\":%" PRIu64 "}", s->reject_reasons._buffer[i].count);
   }
+  fprintf(f, "],\"deadline_missed\":%" PRIu64 ",\"liveliness_changed\":%" PRIu64 ",\"incompatible_qos\":%" PRIu64
+             ",\"sample_lost\":%" PRIu64 ",\"sample_rejected\":%" PRIu64 ",\"queue_dropped\":%" PRIu64 ",\"qos_events\":[",
+          s->deadline_missed, s->liveliness_changed, s->incompatible_qos, s->sample_lost, s->sample_rejected,
+          s->queue_dropped);
+  for (uint32_t i = 0; i < s->qos_events._length; ++i) {
+    fputs(i ? ",{\"topic\":" : "{\"topic\":", f); jstr(f, s->qos_events._buffer[i].topic);
+    fputs(",\"kind\":", f); jstr(f, s->qos_events._buffer[i].kind);
+    fprintf(f, ",\"count\":%" PRIu64 "}", s->qos_events._buffer[i].count);
+  }
   fputs("]}", f);
 }
 

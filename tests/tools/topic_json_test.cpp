@@ -55,6 +55,12 @@ TEST(TopicJson, EveryTypeRoundTrips) {
   rc.reason("wrong_field_count");
   rc.count(2);
   s.reject_reasons().push_back(rc);
+  m::QosEventCount qe;
+  qe.topic("magtensor/tensor");
+  qe.kind("sample_lost");
+  qe.count(3);
+  s.qos_events().push_back(qe);
+  s.sample_lost(3);
   EXPECT_EQ(json::parse(json(s).dump()).get<m::ComponentStatus>(), s);
   m::TargetEstimate e;
   e.quality(0.75);
