@@ -6,9 +6,10 @@
  *   sub  DOMAIN DIR TENSORS LINGER_S TIMEOUT_S  readers of tensor, calibration, target_estimate
  *        and status; writes DIR/ROLE.jsonl in magtensor-record's format (RECORDING.md) until
  *        TENSORS tensors arrived and LINGER_S more seconds passed (exit 0), or TIMEOUT_S (3)
- *   late DOMAIN TIMEOUT_S   once the participant has discovered the suite, a calibration reader
- *        joins; prints the time until the current calibration (TRANSIENT_LOCAL) arrived, its
- *        version and the discovery time before: {"ms":..,"discovery_ms":..,"version":..}
+ *   late DOMAIN TIMEOUT_S COMPONENT   once the participant has discovered COMPONENT (the
+ *        identifier: its status arrived), a calibration reader joins; prints the time until the
+ *        current calibration (TRANSIENT_LOCAL) arrived, its version and the discovery time
+ *        before: {"ms":..,"discovery_ms":..,"version":..}
  *   pub  DOMAIN CSV READERS  publishes the raw samples and navigation of an acquisition CSV
  *        (components/acquisition/FORMAT.md) once READERS raw-sample readers matched
  *   request DOMAIN KIND REQUEST_ID   one CalibrationRequest (KIND as in calibration.idl, e.g.
@@ -258,9 +259,9 @@ static int run_sub(dds_domainid_t domain, const char* dir, unsigned long tensors
 
 /* ---- late: time to the current calibration ------------------------------------------- */
 /* A reader that joins late, in an application already in the domain: the participant first
- * discovers the suite (its status reader matches a status writer: discovery_ms), then the
- * calibration reader is created and timed until the current calibration arrives (ms). */
-static int run_late(dds_domainid_t domain, double timeout_s) {
+ * discovers the identifier (its status arrives: discovery_ms), then the calibration reader is
+ * created and timed until the current calibration arrives (ms). */
+static int run_late(dds_domainid_t domain, double timeout_s, const char* component) {
   const double t0 = mono_s();
   dds_entity_t p = check_entity(dds_create_participant(domain, NULL, NULL), "dds_create_participant");
   dds_entity_t st = check_entity(
@@ -268,15 +269,24 @@ static int run_late(dds_domainid_t domain, double timeout_s) {
   dds_qos_t* sq = topic_qos(1, 1, 0, 1);
   dds_entity_t sr = check_entity(dds_create_reader(p, st, sq, NULL), "dds_create_reader");
   dds_delete_qos(sq);
-  dds_subscription_matched_status_t ms;
-  while (!(dds_get_subscription_matched_status(sr, &ms) == DDS_RETCODE_OK && ms.current_count > 0)) {
+  /* Discovered = the status of `component` (the calibration's writer) has arrived. */
+  int found = 0;
+  while (!found) {
     if (stop_requested || mono_s() - t0 > timeout_s) {
-      fprintf(stderr, "cyclone_peer: discovered no status writer within %.1f s\n", timeout_s);
+      fprintf(stderr, "cyclone_peer: no status of %s within %.1f s\n", component, timeout_s);
       dds_delete(p);
       return 3;
     }
-    dds_sleepfor(DDS_MSECS(2));
+    void* samples[8] = {NULL};
+    dds_sample_info_t info[8];
+    int got = dds_take(sr, samples, info, 8, 8);
+    for (int k = 0; k < got; ++k)
+      if (info[k].valid_data && strcmp(((const magtensor_msg_ComponentStatus*)samples[k])->component_name, component) == 0)
+        found = 1;
+    if (got > 0) dds_return_loan(sr, samples, got);
+    if (!found) dds_sleepfor(DDS_MSECS(2));
   }
+  dds_subscription_matched_status_t ms;
   const double discovery_ms = 1000.0 * (mono_s() - t0);
   dds_entity_t topic = check_entity(
       dds_create_topic(p, &magtensor_msg_Calibration_desc, "magtensor/calibration", NULL, NULL), "dds_create_topic");
@@ -448,13 +458,13 @@ int main(int argc, char** argv) {
   signal(SIGINT, on_signal);
   if (argc >= 7 && strcmp(argv[1], "sub") == 0)
     return run_sub((dds_domainid_t)atoi(argv[2]), argv[3], strtoul(argv[4], NULL, 10), atof(argv[5]), atof(argv[6]));
-  if (argc >= 4 && strcmp(argv[1], "late") == 0) return run_late((dds_domainid_t)atoi(argv[2]), atof(argv[3]));
+  if (argc >= 5 && strcmp(argv[1], "late") == 0) return run_late((dds_domainid_t)atoi(argv[2]), atof(argv[3]), argv[4]);
   if (argc >= 5 && strcmp(argv[1], "pub") == 0)
     return run_pub((dds_domainid_t)atoi(argv[2]), argv[3], (uint32_t)strtoul(argv[4], NULL, 10));
   if (argc >= 5 && strcmp(argv[1], "request") == 0)
     return run_request((dds_domainid_t)atoi(argv[2]), argv[3], strtoull(argv[4], NULL, 10));
   fprintf(stderr,
-          "usage: %s sub DOMAIN DIR TENSORS LINGER_S TIMEOUT_S | late DOMAIN TIMEOUT_S | pub DOMAIN CSV READERS |\n"
+          "usage: %s sub DOMAIN DIR TENSORS LINGER_S TIMEOUT_S | late DOMAIN TIMEOUT_S COMPONENT | pub DOMAIN CSV READERS |\n"
           "       request DOMAIN KIND REQUEST_ID   (CYCLONEDDS_URI selects the transport)\n",
           argv[0]);
   return 2;

@@ -111,7 +111,7 @@ def case_cyclone_subscribes(s):
     # Late joiners: the identifier still holds the current calibration (TRANSIENT_LOCAL).
     ms, disc = [], []
     for i in range(3):
-        late = s.cyclone(f"cyclone-late-{i}", "late", "10")
+        late = s.cyclone(f"cyclone-late-{i}", "late", "10", "identification-sensor-level")
         ok(late, late.wait_exit(20))
         j = json.loads(late.stdout.strip().splitlines()[-1])
         ms.append(j["ms"])
