@@ -18,6 +18,7 @@ build=${MAGTENSOR_BUILD_DIR:-$here/build}
 packages=(
   build-essential cmake pkg-config python3
   libeigen3-dev coinor-libipopt-dev libtinyxml2-dev
+  libceres-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools

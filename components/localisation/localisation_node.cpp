@@ -33,12 +33,12 @@ std::size_t positiveCount(const dds::XmlConfig& xml, const tinyxml2::XMLElement*
 std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv) {
   dds::CommandLine cli("magtensor-localisation",
                        "Locates one dipole target at a time from compensated tensors and navigation\n"
-                       "(METHOD §9: closed form, then an Ipopt fit over a sliding window) and publishes\n"
+                       "(METHOD §9: closed form, then a least-squares fit over the last metres of track) and publishes\n"
                        "target estimates in the world frame at the configured rate.");
   std::optional<std::string> array_id, period, window;
   cli.add("--array-id", "N", "array served (overrides <array id>)", [&](const std::string& v) { array_id = v; });
   cli.add("--period", "S", "publish period, s (overrides <publish period_s>)", [&](const std::string& v) { period = v; });
-  cli.add("--window", "N", "refinement window, samples (overrides <refinement window>)",
+  cli.add("--window-m", "M", "refinement window, metres of track (overrides <refinement window_m>)",
           [&](const std::string& v) { window = v; });
   if (!cli.parse(argc, argv)) return std::nullopt;
   dds::XmlConfig xml(cli.config_file, "localisation");
@@ -74,17 +74,27 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   }
   if (const auto* r = xml.child(e, "refinement", false)) {
     lo.refine = xml.boolean(r, "enabled", lo.refine);
-    lo.refinement.window =
-        positiveCount(xml, r, "window", xml.integer(r, "window", static_cast<long>(lo.refinement.window)));
+    lo.refinement.window_m = xml.number(r, "window_m", lo.refinement.window_m);
+    if (!(lo.refinement.window_m > 0.0)) xml.fail(r, "window_m must be a positive length (m)");
+    lo.refinement.min_window_samples = positiveCount(
+        xml, r, "min_samples", xml.integer(r, "min_samples", static_cast<long>(lo.refinement.min_window_samples)));
+    lo.refinement.max_window_samples = positiveCount(
+        xml, r, "max_samples", xml.integer(r, "max_samples", static_cast<long>(lo.refinement.max_window_samples)));
+    if (lo.refinement.max_window_samples < lo.refinement.min_window_samples)
+      xml.fail(r, "max_samples must be at least min_samples");
+    if (const auto solver = xml.attr(r, "solver")) {
+      if (!parseRefinementSolver(*solver, lo.refinement.solver))
+        xml.fail(r, "solver '" + *solver + "' unknown (ceres, eigen-lm, ipopt, ipopt-persistent)");
+    }
     lo.refinement.noise_nT = xml.number(r, "noise_nT", lo.refinement.noise_nT);
     lo.refinement.max_range_m = xml.number(r, "max_range_m", lo.refinement.max_range_m);
   }
   if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
   if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
   if (window) {
-    const double w = dds::parseNumber(*window, "--window");
-    if (!(w >= 1.0) || w != std::floor(w)) throw dds::ConfigError("--window must be a whole number >= 1");
-    lo.refinement.window = static_cast<std::size_t>(w);
+    const double w = dds::parseNumber(*window, "--window-m");
+    if (!(w > 0.0)) throw dds::ConfigError("--window-m must be a positive length in metres");
+    lo.refinement.window_m = w;
   }
   if (!(s.publish_period_s >= 0.0)) throw dds::ConfigError("publish period must be >= 0 s");
   if (!(lo.closed_form.max_range_m > 0.0) || !(lo.refinement.max_range_m > 0.0))

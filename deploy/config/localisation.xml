@@ -23,8 +23,11 @@
     <!-- Closed form gates: tensor below min_gradient_nT_per_m (noise) or range above max_range_m
          give no estimate; baseline_corrections: finite-baseline corrections (0 = plain Nara). -->
     <closed_form min_gradient_nT_per_m="2.0" max_range_m="150" baseline_corrections="1"/>
-    <!-- Ipopt fit over the last `window` samples; noise_nT: sensor noise for the covariance and
-         the residual check (0: from the residuals). -->
-    <refinement enabled="true" window="20" noise_nT="0.05" max_range_m="150"/>
+    <!-- Least-squares fit (solver: ceres, eigen-lm, ipopt, ipopt-persistent) over the samples of
+         the last window_m metres of track, at least min_samples, at most max_samples (more are
+         thinned evenly); noise_nT: sensor noise for the covariance and the residual check (0:
+         from the residuals). -->
+    <refinement enabled="true" solver="eigen-lm" window_m="16" min_samples="10" max_samples="100"
+                noise_nT="0.05" max_range_m="150"/>
   </localisation>
 </magtensor_component>

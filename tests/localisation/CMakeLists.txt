@@ -28,9 +28,9 @@ endif()
 # Command-line and config errors are refused with a message naming the option (exit code 2).
 if(TARGET magtensor-localisation)
   add_test(NAME localisation.cli_refuses_bad_window
-    COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --window 0)
+    COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --window-m 0)
   set_tests_properties(localisation.cli_refuses_bad_window PROPERTIES
-    PASS_REGULAR_EXPRESSION "config_error error=\"--window must be a whole number >= 1\"" LABELS localisation)
+    PASS_REGULAR_EXPRESSION "config_error error=\"--window-m must be a positive length in metres\"" LABELS localisation)
   add_test(NAME localisation.cli_refuses_unknown_option
     COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --bogus 1)
   set_tests_properties(localisation.cli_refuses_unknown_option PROPERTIES

@@ -100,7 +100,8 @@ TEST(LocalisationComponent, LearnsTheBackgroundAfterTheCalibrationAndPublishesAt
       EXPECT_GT(e.quality, 0.7);
       EXPECT_GT(e.position_covariance.trace(), 0.0);
       EXPECT_LE(e.first_sequence, e.last_sequence);
-      EXPECT_EQ(e.last_sequence - e.first_sequence + 1, settings().localiser.refinement.window);
+      // 16 m of track at the reference 0.8 m spacing: 20 samples.
+      EXPECT_EQ(e.last_sequence - e.first_sequence + 1, 20u);
     }
   }
   EXPECT_GE(refined_near, 8u);

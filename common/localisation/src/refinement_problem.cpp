@@ -7,12 +7,6 @@ namespace {
 
 constexpr double kUnbounded = 1e20;  // beyond Ipopt's ±1e19 "infinity"
 
-// Φ(:, c) = B_dip(p; x0, e_c): the field per unit moment component.
-Mat3 fieldPerMoment(const Vec3& x0, const Vec3& p) {
-  Mat3 phi;
-  for (int c = 0; c < 3; ++c) phi.col(c) = dipoleField(Dipole{x0, Vec3::Unit(c)}, p);
-  return phi;
-}
 
 }  // namespace
 
@@ -64,30 +58,74 @@ std::vector<FitPoint> fitPoints(const std::vector<ArrayObservation>& window,
 
 DipoleFitProblem::DipoleFitProblem(std::vector<FitPoint> points, const FitVector& reference,
                                    double position_box_m)
-    : points_(std::move(points)), reference_(reference), position_box_m_(position_box_m) {
-  const FitJacobian j = jacobian(reference_);
-  for (int c = 0; c < kFitParameterCount; ++c) {
-    const double n = j.col(c).norm();
-    scale_[c] = (std::isfinite(n) && n > 0.0) ? 1.0 / n : 1.0;
+    : points_(std::move(points)), position_box_m_(position_box_m) {
+  setReference(reference);
+}
+
+void DipoleFitProblem::setReference(const FitVector& reference) {
+  reference_ = reference;
+  scale_.reset();
+}
+
+const FitVector& DipoleFitProblem::scale() const {
+  if (!scale_) {
+    const FitJacobian j = jacobian(reference_);
+    FitVector s;
+    for (int c = 0; c < kFitParameterCount; ++c) {
+      const double n = j.col(c).norm();
+      s[c] = (std::isfinite(n) && n > 0.0) ? 1.0 / n : 1.0;
+    }
+    scale_ = s;
   }
+  return *scale_;
+}
+
+DipoleFitProblem::PointTerms DipoleFitProblem::pointTerms(std::size_t i, const FitVector& theta,
+                                                          bool derivatives) const {
+  const Vec3 x0 = theta.segment<3>(0);
+  const Vec3 m = theta.segment<3>(3);
+  const Vec3 r = points_[i].position_world - x0;
+  const double r2 = r.squaredNorm();
+  const double inv_r = 1.0 / std::sqrt(r2);
+  const double inv_r3 = inv_r / r2;
+  const Vec3 u = r * inv_r;
+  // Φ = (μ0/4π)(3 r̂r̂ᵀ − I)/r³, so B_dip = Φ m (core/dipole.hpp's formula).
+  const Mat3 phi = (kMu0Over4Pi_nT_m_per_A * inv_r3) * (3.0 * u * u.transpose() - Mat3::Identity());
+  const Vec3 b = phi * m;
+  PointTerms t;
+  t.residual = points_[i].field_world - theta.segment<3>(6) - b;
+  if (derivatives) {
+    // ∂ρ/∂x0 = −∂B/∂x0 = +∂B/∂x = G (core dipoleGradient, written with r̂ and B):
+    // G = (3μ0/4π r⁴)[m r̂ᵀ + r̂ mᵀ + (m·r̂)(I − 5 r̂r̂ᵀ)].
+    const double mu = m.dot(u);
+    t.d_position = (3.0 * kMu0Over4Pi_nT_m_per_A * inv_r3 * inv_r) *
+                   (m * u.transpose() + u * m.transpose() +
+                    mu * (Mat3::Identity() - 5.0 * u * u.transpose()));
+    t.d_moment = -phi;
+  }
+  return t;
 }
 
 Eigen::VectorXd DipoleFitProblem::residuals(const FitVector& theta) const {
-  const Dipole d = fitDipole(theta);
-  const Vec3 b = fitBackground(theta);
   Eigen::VectorXd rho(residualCount());
   for (std::size_t i = 0; i < points_.size(); ++i)
-    rho.segment<3>(3 * i) = points_[i].field_world - b - dipoleField(d, points_[i].position_world);
+    rho.segment<3>(3 * i) = pointTerms(i, theta, false).residual;
   return rho;
 }
 
 FitJacobian DipoleFitProblem::jacobian(const FitVector& theta) const {
-  const Dipole d = fitDipole(theta);
+  Eigen::VectorXd unused;
+  return jacobian(theta, unused);
+}
+
+FitJacobian DipoleFitProblem::jacobian(const FitVector& theta, Eigen::VectorXd& residuals) const {
   FitJacobian j(residualCount(), kFitParameterCount);
+  residuals.resize(static_cast<Eigen::Index>(residualCount()));
   for (std::size_t i = 0; i < points_.size(); ++i) {
-    const Vec3& p = points_[i].position_world;
-    j.block<3, 3>(3 * i, 0) = dipoleGradient(d, p);  // ∂ρ/∂x0 = −∂B/∂x0 = G
-    j.block<3, 3>(3 * i, 3) = -fieldPerMoment(d.position, p);
+    const PointTerms t = pointTerms(i, theta, true);
+    residuals.segment<3>(3 * i) = t.residual;
+    j.block<3, 3>(3 * i, 0) = t.d_position;
+    j.block<3, 3>(3 * i, 3) = t.d_moment;
     j.block<3, 3>(3 * i, 6) = -Mat3::Identity();
   }
   return j;

@@ -1,7 +1,10 @@
 #pragma once
 // Streaming localisation of one target at a time: the logic of the localisation process and
 // of the offline evaluation. Per observation: closed form (closed_form.hpp); if it succeeds the
-// observation joins the sliding window and the window is refined (refinement.hpp).
+// observation joins the sliding window and the window is refined (refinement.hpp). The window
+// is measured in metres of track (RefinementOptions::window_m, min/max samples), so every
+// sample rate sees the same geometry; the refinement starts from the closed form or from the
+// previous window's solution, whichever fits the new window better (warm start).
 // Background: fixed with setBackground(), or accumulated from the stream's quiet samples
 // (background.hpp) until one is set.
 #include <deque>
@@ -27,6 +30,11 @@ struct LocalisationOutput {
   Result<ClosedFormEstimate> closed_form = Result<ClosedFormEstimate>::refused("not run");
   Result<RefinedEstimate> refined = Result<RefinedEstimate>::refused("not run");
   bool background_sample = false;  // the observation was quiet and fed the background
+  // The observation as localised (absolute field corrected when the background says so) and
+  // the background there (world frame); for the target list (targets.hpp).
+  ArrayObservation observation;
+  std::optional<Vec3> background_world;
+  double track_m = 0.0;  // centroid path length from the stream's start
 };
 
 class Localiser {
@@ -42,16 +50,34 @@ class Localiser {
   LocalisationOutput process(const ArrayObservation& obs, bool refine = true);
 
   // Drops the window (e.g. between passes); keeps the background.
-  void resetWindow() { window_.clear(); }
+  void resetWindow() {
+    window_.clear();
+    previous_.reset();
+  }
+  // Samples in the window (the refinement uses at most max_window_samples of them).
   std::size_t windowSize() const { return window_.size(); }
+  // Track length the window spans (m), newest centroid back to the oldest.
+  double windowLength() const;
   const LocaliserOptions& options() const { return options_; }
 
+  // The samples the refinement is given: the window, thinned evenly to max_window_samples
+  // (oldest and newest kept).
+  std::vector<ArrayObservation> refinementWindow() const;
+
  private:
+  struct Entry {
+    ArrayObservation obs;
+    double track_m;  // centroid path length from the stream's start
+  };
   Tetrahedron geometry_;
   LocaliserOptions options_;
   BackgroundAccumulator accumulator_;
   std::optional<BackgroundEstimate> fixed_background_;
-  std::deque<ArrayObservation> window_;
+  std::deque<Entry> window_;
+  double track_m_ = 0.0;
+  std::optional<Vec3> last_centroid_;
+  DipoleRefiner refiner_;
+  std::optional<FitVector> previous_;  // last usable refinement of this window
 };
 
 }  // namespace magtensor

@@ -1,6 +1,8 @@
 #pragma once
-// The refinement's problem definition (METHOD §9): objective, gradient, exact Hessian, bounds
-// and variable scaling. The Ipopt call that solves it is in refinement.hpp / refinement.cpp.
+// The refinement's problem definition (METHOD §9): residuals, Jacobian, objective, gradient,
+// exact Hessian, bounds and variable scaling. The solver calls (Ceres, Eigen's
+// Levenberg–Marquardt, Ipopt) are in refinement.hpp and src/refinement_*.cpp; they all
+// evaluate the model through pointTerms().
 //
 // Unknowns θ (9, world frame NED): dipole position x0 (m), moment m (A·m²), background b (nT).
 // Data: every sensor's calibrated vector reading at its own world position, over a window of
@@ -16,6 +18,7 @@
 // Bounds: position within a box of half-width `position_box_m` around θ_ref's position (keeps
 // a diverging iterate away from the sensors); moment and background free.
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "magtensor/core/dipole.hpp"
@@ -51,20 +54,35 @@ class DipoleFitProblem {
                    double position_box_m);
 
   std::size_t residualCount() const { return 3 * points_.size(); }
+
+  // One reading's residual ρ_i = B_meas − b − Φ m and, if asked, its derivative blocks
+  // ∂ρ_i/∂x0 = G(p_i) and ∂ρ_i/∂m = −Φ(p_i) (∂ρ_i/∂b = −I), with Φ = (μ0/4π)(3r̂r̂ᵀ − I)/r³
+  // the field per unit moment. The only place the model is evaluated.
+  struct PointTerms {
+    Vec3 residual = Vec3::Zero();
+    Mat3 d_position = Mat3::Zero();
+    Mat3 d_moment = Mat3::Zero();
+  };
+  PointTerms pointTerms(std::size_t i, const FitVector& theta, bool derivatives) const;
   const std::vector<FitPoint>& points() const { return points_; }
 
   Eigen::VectorXd residuals(const FitVector& theta) const;  // B_meas − b − B_dip
   FitJacobian jacobian(const FitVector& theta) const;       // ∂ρ/∂θ, 3N × 9
+  // Both in one pass over the readings.
+  FitJacobian jacobian(const FitVector& theta, Eigen::VectorXd& residuals) const;
   double objective(const FitVector& theta) const;           // ½ Σ ρ²
   FitVector gradient(const FitVector& theta) const;         // Jᵀ ρ
   FitMatrix hessian(const FitVector& theta) const;          // exact, see above
 
-  // Scaled variables.
+  // Moves the reference (start and box centre); the scaling follows it.
+  void setReference(const FitVector& reference);
+
+  // Scaled variables (computed on first use: only the Ipopt solver needs them).
   const FitVector& reference() const { return reference_; }
-  const FitVector& scale() const { return scale_; }
-  FitVector theta(const FitVector& u) const { return reference_ + scale_.cwiseProduct(u); }
+  const FitVector& scale() const;
+  FitVector theta(const FitVector& u) const { return reference_ + scale().cwiseProduct(u); }
   FitVector scaled(const FitVector& theta) const {
-    return (theta - reference_).cwiseQuotient(scale_);
+    return (theta - reference_).cwiseQuotient(scale());
   }
   // Bounds on θ (±infinity where free).
   FitVector lowerBounds() const;
@@ -73,7 +91,7 @@ class DipoleFitProblem {
  private:
   std::vector<FitPoint> points_;
   FitVector reference_;
-  FitVector scale_;
+  mutable std::optional<FitVector> scale_;
   double position_box_m_;
 };
 

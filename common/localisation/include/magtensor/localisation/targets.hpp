@@ -1,0 +1,101 @@
+#pragma once
+// Several targets along a survey (issue 12): the Localiser's per-sample output separated along
+// the track into a target list, instead of one running estimate that jumps between targets.
+//
+// Anomaly: a run of samples with a closed form (the tensor is above the noise gate and looks
+// like a dipole's), continued across refused samples for at most `max_gap_m` of track.
+// Within an anomaly the per-sample estimates (the window's refinement where usable, else the
+// closed form) are clustered along the track: an estimate farther than `jump_fraction` of its
+// range from the median of its cluster's recent estimates starts a new cluster; clusters that
+// span less than `min_cluster_m` of track are the transitions between targets and are dropped;
+// neighbouring clusters at the same place are merged. Each remaining cluster is one target,
+// fitted once more (refinement_problem.hpp) over its samples within `fit_range_factor` × its
+// closest range, thinned to `max_fit_samples`.
+//
+// Overlapping fields: one dipole cannot explain two. A target is flagged `overlapping` (with
+// the reason) when the fit's residual RMS exceeds both max_residual_ratio × noise and
+// max_residual_fraction of the target's own field there, when another target of the same
+// anomaly contributes more than max_residual_fraction of its field over its samples, or when
+// an anomaly has no stable cluster at all (then one flagged entry covers the whole anomaly).
+// A flagged target is never "confident": its position is the best single-dipole guess only.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "magtensor/localisation/localiser.hpp"
+
+namespace magtensor {
+
+struct TargetSeparationOptions {
+  double max_gap_m = 8.0;            // refused samples an anomaly bridges (track, m)
+  double min_anomaly_m = 4.0;        // shorter anomalies are noise, not targets
+  double jump_fraction = 0.05;       // of the range: a new cluster starts beyond this
+  std::size_t cluster_median_samples = 200;  // recent estimates the cluster median is over
+  double min_cluster_m = 6.0;        // clusters over less track are transitions
+  double fit_range_factor = 2.0;     // final fit: samples within this × the closest range
+  std::size_t max_fit_samples = 400;
+  double noise_nT = 0.0;             // sensor σ; 0: the background's quiet-sample spread
+  double max_residual_ratio = 3.0;   // residual RMS / noise above this …
+  double max_residual_fraction = 0.02;  // … and above this fraction of the field: overlapping
+  RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
+};
+
+struct SurveyTarget {
+  std::uint32_t id = 0;              // 1, 2, … in the order the targets were passed
+  Dipole dipole;                     // world frame (NED)
+  FitMatrix covariance = FitMatrix::Zero();  // of θ = (x0, m, b), original units
+  Vec3 position_sigma_m = Vec3::Zero();
+  Vec3 moment_sigma = Vec3::Zero();
+  double closest_range_m = 0.0;      // smallest centroid range over the samples it came from
+  // The samples it came from (the caller's sample indices and timestamps), and how many of
+  // them the final fit used.
+  std::uint64_t first_index = 0, last_index = 0;
+  std::int64_t first_timestamp_ns = 0, last_timestamp_ns = 0;
+  std::size_t samples = 0;
+  std::size_t fit_samples = 0;
+  double residual_rms_nT = 0.0;      // final fit
+  double signal_rms_nT = 0.0;        // RMS of the target's field over the fit's readings
+  double noise_nT = 0.0;             // the noise the residual was compared with
+  int iterations = 0;
+  bool converged = false;
+  bool overlapping = false;          // fields of more than one target (see above)
+  std::string quality;               // "good" or why not (names the quantities)
+  bool confident() const { return quality == "good"; }
+};
+
+class TargetSeparator {
+ public:
+  TargetSeparator(Tetrahedron geometry, TargetSeparationOptions options = {});
+
+  // Every sample in order, after Localiser::process (index: the caller's sample number).
+  // Returns the targets of an anomaly that ended before this sample (usually none).
+  std::vector<SurveyTarget> add(std::uint64_t index, const LocalisationOutput& out);
+  // End of the survey: the targets of the anomaly still open.
+  std::vector<SurveyTarget> finish();
+
+  // Noise for the overlap test when options.noise_nT is 0 (e.g. the background's spread).
+  void setNoise(double noise_nT) { noise_nT_ = noise_nT; }
+
+ private:
+  struct Member {
+    std::uint64_t index;
+    std::int64_t timestamp_ns;
+    ArrayObservation obs;
+    Vec3 background;
+    FitVector estimate;  // θ of the sample's estimate (refined if usable, else closed form)
+    double range_m;
+    double track_m;
+  };
+  std::vector<SurveyTarget> closeAnomaly();
+  SurveyTarget fitCluster(const std::vector<const Member*>& members, const char* unresolved);
+
+  Tetrahedron geometry_;
+  TargetSeparationOptions options_;
+  DipoleRefiner refiner_;
+  double noise_nT_ = 0.0;
+  std::vector<Member> anomaly_;
+  double last_estimate_track_m_ = 0.0;
+  std::uint32_t next_id_ = 1;
+};
+
+}  // namespace magtensor

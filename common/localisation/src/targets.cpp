@@ -1,0 +1,222 @@
+#include "magtensor/localisation/targets.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace magtensor {
+namespace {
+
+Vec3 positionOf(const FitVector& theta) { return theta.segment<3>(0); }
+
+// Componentwise median of the positions of the last `k` members of a cluster.
+template <class Get>
+Vec3 recentMedian(const std::vector<std::size_t>& cluster, std::size_t k, Get position) {
+  const std::size_t n = std::min(k, cluster.size());
+  Vec3 m;
+  std::vector<double> v(n);
+  for (int a = 0; a < 3; ++a) {
+    for (std::size_t i = 0; i < n; ++i) v[i] = position(cluster[cluster.size() - n + i])[a];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2), v.end());
+    m[a] = v[n / 2];
+  }
+  return m;
+}
+
+}  // namespace
+
+TargetSeparator::TargetSeparator(Tetrahedron geometry, TargetSeparationOptions options)
+    : geometry_(std::move(geometry)), options_(options), refiner_([&] {
+        RefinementOptions r = options.refinement;
+        r.noise_nT = 0.0;  // σ from the residuals; the overlap test below replaces the noise check
+        return r;
+      }()) {}
+
+std::vector<SurveyTarget> TargetSeparator::add(std::uint64_t index, const LocalisationOutput& out) {
+  if (out.closed_form && out.background_world) {
+    Member m;
+    m.index = index;
+    m.timestamp_ns = out.observation.timestamp_ns;
+    m.obs = out.observation;
+    m.background = *out.background_world;
+    m.estimate = out.refined && out.refined->quality.usable()
+                     ? packFit(out.refined->dipole, out.refined->background_world)
+                     : packFit(out.closed_form->dipole, *out.background_world);
+    m.range_m = (centroidWorld(out.observation, geometry_) - positionOf(m.estimate)).norm();
+    m.track_m = out.track_m;
+    std::vector<SurveyTarget> done;
+    // The anomaly also ends when the vehicle jumped (a new segment): track beyond the gap.
+    if (!anomaly_.empty() && out.track_m - last_estimate_track_m_ > options_.max_gap_m)
+      done = closeAnomaly();
+    anomaly_.push_back(std::move(m));
+    last_estimate_track_m_ = out.track_m;
+    return done;
+  }
+  if (!anomaly_.empty() && out.track_m - last_estimate_track_m_ > options_.max_gap_m)
+    return closeAnomaly();
+  return {};
+}
+
+std::vector<SurveyTarget> TargetSeparator::finish() { return closeAnomaly(); }
+
+std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
+  std::vector<Member> members;
+  members.swap(anomaly_);
+  if (members.empty() || members.back().track_m - members.front().track_m < options_.min_anomaly_m)
+    return {};
+
+  // Clusters of consistent estimates along the track.
+  const auto pos = [&](std::size_t i) { return positionOf(members[i].estimate); };
+  std::vector<std::vector<std::size_t>> clusters;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    if (!clusters.empty()) {
+      const Vec3 ref = recentMedian(clusters.back(), options_.cluster_median_samples, pos);
+      if ((pos(i) - ref).norm() <= options_.jump_fraction * members[i].range_m) {
+        clusters.back().push_back(i);
+        continue;
+      }
+    }
+    clusters.push_back({i});
+  }
+  const auto span = [&](const std::vector<std::size_t>& c) {
+    return members[c.back()].track_m - members[c.front()].track_m;
+  };
+  std::vector<std::vector<std::size_t>> kept;
+  for (auto& c : clusters) {
+    if (span(c) < options_.min_cluster_m) continue;
+    if (!kept.empty()) {
+      // The same target on both sides of a disturbance: one cluster.
+      const Vec3 a = recentMedian(kept.back(), kept.back().size(), pos);
+      const Vec3 b = recentMedian(c, c.size(), pos);
+      double range = members[c.front()].range_m;
+      for (const auto i : c) range = std::min(range, members[i].range_m);
+      if ((a - b).norm() <= options_.jump_fraction * range) {
+        kept.back().insert(kept.back().end(), c.begin(), c.end());
+        continue;
+      }
+    }
+    kept.push_back(std::move(c));
+  }
+
+  std::vector<SurveyTarget> targets;
+  std::vector<std::vector<const Member*>> fitted;
+  if (kept.empty()) {
+    std::vector<const Member*> all;
+    for (const auto& m : members) all.push_back(&m);
+    std::ostringstream why;
+    why << "overlapping fields: no stable single-dipole solution over " << members.size()
+        << " samples (" << members.back().track_m - members.front().track_m << " m of track)";
+    targets.push_back(fitCluster(all, why.str().c_str()));
+    return targets;
+  }
+  for (const auto& c : kept) {
+    std::vector<const Member*> ms;
+    for (const auto i : c) ms.push_back(&members[i]);
+    targets.push_back(fitCluster(ms, nullptr));
+  }
+  // Another target of the same anomaly contributing to this one's samples.
+  if (targets.size() > 1) {
+    for (std::size_t a = 0; a < targets.size(); ++a) {
+      for (std::size_t b = 0; b < targets.size(); ++b) {
+        if (a == b) continue;
+        double sum = 0.0;
+        std::size_t n = 0;
+        for (const auto i : kept[a]) {
+          const Member& m = members[i];
+          for (int s = 0; s < kSensorCount; ++s) {
+            sum += dipoleField(targets[b].dipole, m.obs.pose.toWorld(geometry_.positions()[s])).squaredNorm();
+            n += 3;
+          }
+        }
+        const double other = std::sqrt(sum / static_cast<double>(n));
+        if (other > options_.max_residual_fraction * targets[a].signal_rms_nT) {
+          std::ostringstream why;
+          why << "overlapping fields: target " << targets[b].id << " contributes "
+              << 100.0 * other / targets[a].signal_rms_nT << " % of this one's field here";
+          targets[a].overlapping = true;
+          targets[a].quality = targets[a].quality == "good" ? why.str() : targets[a].quality + "; " + why.str();
+        }
+      }
+    }
+  }
+  return targets;
+}
+
+SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& members,
+                                         const char* unresolved) {
+  SurveyTarget t;
+  t.id = next_id_++;
+  t.first_index = members.front()->index;
+  t.last_index = members.back()->index;
+  t.first_timestamp_ns = members.front()->timestamp_ns;
+  t.last_timestamp_ns = members.back()->timestamp_ns;
+  t.samples = members.size();
+
+  const Member* closest = members.front();
+  for (const Member* m : members)
+    if (m->range_m < closest->range_m) closest = m;
+  std::vector<const Member*> near;
+  for (const Member* m : members)
+    if (m->range_m <= options_.fit_range_factor * closest->range_m) near.push_back(m);
+  std::vector<ArrayObservation> window;
+  const std::size_t n = near.size();
+  const std::size_t cap = std::max<std::size_t>(options_.max_fit_samples, 2);
+  if (n <= cap) {
+    for (const Member* m : near) window.push_back(m->obs);
+  } else {
+    for (std::size_t k = 0; k < cap; ++k) window.push_back(near[(k * (n - 1) + (cap - 1) / 2) / (cap - 1)]->obs);
+  }
+  t.fit_samples = window.size();
+  const Member* middle = members[members.size() / 2];
+  const auto fit = refiner_.refine(window, geometry_, {closest->estimate, middle->estimate});
+  t.noise_nT = options_.noise_nT > 0.0 ? options_.noise_nT : noise_nT_;
+  if (!fit) {
+    t.dipole = fitDipole(closest->estimate);
+    t.closest_range_m = closest->range_m;
+    t.quality = "final fit refused: " + fit.reason();
+    t.overlapping = unresolved != nullptr;
+    if (unresolved) t.quality = std::string(unresolved) + "; " + t.quality;
+    return t;
+  }
+  const RefinedEstimate& e = *fit;
+  t.dipole = e.dipole;
+  t.covariance = e.covariance;
+  t.position_sigma_m = e.position_sigma_m;
+  t.moment_sigma = e.moment_sigma;
+  t.residual_rms_nT = e.residual_rms_nT;
+  t.iterations = e.iterations;
+  t.converged = e.quality.converged;
+  t.closest_range_m = std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (const auto& obs : window) {
+    t.closest_range_m = std::min(t.closest_range_m, (centroidWorld(obs, geometry_) - e.dipole.position).norm());
+    for (int s = 0; s < kSensorCount; ++s)
+      sum += dipoleField(e.dipole, obs.pose.toWorld(geometry_.positions()[s])).squaredNorm();
+  }
+  t.signal_rms_nT = std::sqrt(sum / (3.0 * kSensorCount * static_cast<double>(window.size())));
+
+  std::vector<std::string> problems;
+  if (unresolved) problems.emplace_back(unresolved);
+  if (!e.quality.converged) problems.emplace_back("final fit not converged (" + e.solver_status + ")");
+  if (!e.quality.well_conditioned) problems.emplace_back("final fit ill-conditioned");
+  if (!e.quality.in_range) problems.emplace_back("out of range");
+  const bool above_noise = t.noise_nT <= 0.0 || t.residual_rms_nT > options_.max_residual_ratio * t.noise_nT;
+  if (above_noise && t.residual_rms_nT > options_.max_residual_fraction * t.signal_rms_nT) {
+    std::ostringstream why;
+    why << "overlapping fields: one dipole leaves a residual of " << t.residual_rms_nT << " nT ("
+        << 100.0 * t.residual_rms_nT / t.signal_rms_nT << " % of the target's field, noise "
+        << t.noise_nT << " nT)";
+    problems.push_back(why.str());
+    t.overlapping = true;
+  }
+  if (unresolved) t.overlapping = true;
+  if (problems.empty()) {
+    t.quality = "good";
+  } else {
+    for (std::size_t i = 0; i < problems.size(); ++i) t.quality += (i ? "; " : "") + problems[i];
+  }
+  return t;
+}
+
+}  // namespace magtensor
