@@ -27,6 +27,53 @@ void writeFigures(JsonWriter& w, const LocalisationFigures& f) {
   w.endObject();
 }
 
+void writeVector(JsonWriter& w, const Vec3& v) {
+  w.beginArray();
+  for (int i = 0; i < 3; ++i) w.value(v[i]);
+  w.endArray();
+}
+
+// Issue 12: the target list and the per-target figures (compensated data).
+void writeTargets(JsonWriter& w, const LocalisationEvaluation& ev) {
+  w.key("targets").beginArray();
+  for (const auto& t : ev.targets) {
+    w.beginObject();
+    w.field("id", static_cast<long long>(t.id));
+    w.key("position_m");
+    writeVector(w, t.dipole.position);
+    w.key("moment_A_m2");
+    writeVector(w, t.dipole.moment);
+    w.key("position_sigma_m");
+    writeVector(w, t.position_sigma_m);
+    w.field("closest_range_m", t.closest_range_m);
+    w.field("first_sample", static_cast<long long>(t.first_index));
+    w.field("last_sample", static_cast<long long>(t.last_index));
+    w.field("samples", t.samples).field("fit_samples", t.fit_samples);
+    w.field("residual_rms_nT", t.residual_rms_nT).field("signal_rms_nT", t.signal_rms_nT);
+    w.field("confident", t.confident()).field("overlapping", t.overlapping);
+    w.field("quality", t.quality);
+    w.endObject();
+  }
+  w.endArray();
+  w.key("true_targets").beginArray();
+  for (const auto& f : ev.true_targets) {
+    w.beginObject();
+    w.key("position_m");
+    writeVector(w, f.truth.position);
+    w.key("moment_A_m2");
+    writeVector(w, f.truth.moment);
+    w.field("closest_range_m", f.closest_range_m);
+    w.key("refined");
+    writeFigures(w, f.refined);
+    w.field("found", f.found).field("nearest_entry", static_cast<long long>(f.entry));
+    w.field("nearest_entry_error_percent", f.entry_error_percent);
+    w.field("nearest_entry_overlapping", f.entry_overlapping);
+    w.endObject();
+  }
+  w.endArray();
+  w.field("confident_wrong_targets", ev.confident_wrong);
+}
+
 void writeLocalisation(JsonWriter& w, const EvalReport& report) {
   w.key("localisation");
   if (!report.localisation) {
@@ -44,6 +91,7 @@ void writeLocalisation(JsonWriter& w, const EvalReport& report) {
   writeFigures(w, l.uncompensated.closed_form);
   w.key("uncompensated_refined");
   writeFigures(w, l.uncompensated.refined);
+  writeTargets(w, l.compensated);
   w.endObject();
 }
 
@@ -53,6 +101,38 @@ void tableRow(std::ostream& out, const char* name, const LocalisationFigures& f)
                 f.candidates, f.position_error_median_percent, f.position_error_p90_percent,
                 f.moment_error_median_percent);
   out << line;
+}
+
+void writeTargetTable(const LocalisationReport& l, std::ostream& out) {
+  const LocalisationEvaluation& ev = l.compensated;
+  char line[512];
+  std::size_t confident = 0;
+  for (const auto& t : ev.targets) confident += t.confident();
+  out << "\ntarget list (" << l.compensation << "): " << ev.targets.size() << " entries, "
+      << confident << " confident, " << ev.confident_wrong << " confident but wrong\n";
+  std::snprintf(line, sizeof line, "%-3s %13s %26s %9s %8s %10s  %s\n", "id", "samples",
+                "position (m)", "|m| A*m^2", "range m", "resid nT", "quality");
+  out << line;
+  for (const auto& t : ev.targets) {
+    std::snprintf(line, sizeof line, "%-3u %6llu-%-6llu %8.2f %8.2f %8.2f %9.3g %8.1f %10.3f  %s\n",
+                  t.id, static_cast<unsigned long long>(t.first_index),
+                  static_cast<unsigned long long>(t.last_index), t.dipole.position.x(),
+                  t.dipole.position.y(), t.dipole.position.z(), t.dipole.moment.norm(),
+                  t.closest_range_m, t.residual_rms_nT, t.quality.c_str());
+    out << line;
+  }
+  out << "\ntrue targets (per-sample refined estimates within 60 m; list entry nearest each)\n";
+  std::snprintf(line, sizeof line, "%-26s %9s %8s %9s %12s %6s %10s  %s\n", "position (m)",
+                "|m| A*m^2", "range m", "samples", "pos median", "entry", "entry err", "found");
+  out << line;
+  for (const auto& f : ev.true_targets) {
+    std::snprintf(line, sizeof line, "%8.2f %8.2f %8.2f %9.3g %8.1f %4zu/%-4zu %12.3f %6u %10.4f  %s\n",
+                  f.truth.position.x(), f.truth.position.y(), f.truth.position.z(),
+                  f.truth.moment.norm(), f.closest_range_m, f.refined.samples, f.refined.candidates,
+                  f.refined.position_error_median_percent, f.entry, f.entry_error_percent,
+                  f.found ? "yes" : (f.entry_overlapping ? "no (flagged overlapping)" : "no"));
+    out << line;
+  }
 }
 
 }  // namespace
@@ -131,6 +211,7 @@ void writeTable(const EvalReport& report, std::ostream& out) {
   tableRow(out, refined.c_str(), l.compensated.refined);
   tableRow(out, "closed form (uncompensated)", l.uncompensated.closed_form);
   tableRow(out, "refined (uncompensated)", l.uncompensated.refined);
+  writeTargetTable(l, out);
 }
 
 }  // namespace magtensor

@@ -73,6 +73,21 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
 
   Localiser loc(geometry, options.localiser);
   if (ev.background) loc.setBackground(*ev.background);
+  TargetSeparator separator(geometry, options.targets);
+  if (ev.background) {
+    // The quiet samples' scatter about the background model is the sensor noise.
+    const double noise = ev.background->attitude_model ? ev.background->attitude_model_rms_nT
+                                                       : ev.background->spread.mean();
+    separator.setNoise(noise);
+  }
+  const auto keep = [&](std::vector<SurveyTarget> t) {
+    ev.targets.insert(ev.targets.end(), t.begin(), t.end());
+  };
+  // Per true target: its index in the truth list of every sample (targets are fixed).
+  const std::vector<Dipole> truths = samples.empty() ? std::vector<Dipole>{} : samples.front().truth.targets;
+  std::vector<Scores> per_target(truths.size());
+  std::vector<std::size_t> per_target_candidates(truths.size(), 0);
+  std::vector<double> closest(truths.size(), std::numeric_limits<double>::infinity());
   Scores closed, refined;
   std::size_t candidates = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -80,12 +95,15 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     if (i > 0 && samples[i].segment_index != samples[i - 1].segment_index) loc.resetWindow();
     // Nearest target (truth) scores the sample; one target at a time.
     const Dipole* target = nullptr;
+    std::size_t target_index = 0;
     double range = std::numeric_limits<double>::infinity();
-    for (const auto& t : truth.targets) {
-      const double r = (truth.centroid_world - t.position).norm();
+    for (std::size_t k = 0; k < truth.targets.size(); ++k) {
+      const double r = (truth.centroid_world - truth.targets[k].position).norm();
+      if (k < closest.size()) closest[k] = std::min(closest[k], r);
       if (r < range) {
         range = r;
-        target = &t;
+        target = &truth.targets[k];
+        target_index = k;
       }
     }
     const bool scored = target != nullptr && range <= options.max_range_m;
@@ -99,8 +117,11 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     }
     // Samples far from the target still feed the window (as the process would).
     const LocalisationOutput out = loc.process(obs[i]);
+    keep(separator.add(i, out));
     if (!scored) continue;
     ++candidates;
+    const bool per = target_index < per_target.size();
+    if (per) ++per_target_candidates[target_index];
     if (out.closed_form) {
       score(closed, out.closed_form->dipole, *target, range);
     } else {
@@ -108,13 +129,42 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     }
     if (out.refined && out.refined->quality.usable()) {
       score(refined, out.refined->dipole, *target, range);
+      if (per) score(per_target[target_index], out.refined->dipole, *target, range);
     } else {
       ++refined.refusals[out.refined ? out.refined->quality.describe()
                                      : reasonKind(out.refined.reason())];
     }
   }
+  keep(separator.finish());
   ev.closed_form = figures(closed, candidates);
   ev.refined = figures(refined, candidates);
+
+  // The target list against the truth.
+  for (std::size_t k = 0; k < truths.size(); ++k) {
+    TrueTargetFigures f;
+    f.truth = truths[k];
+    f.closest_range_m = closest[k];
+    f.refined = figures(per_target[k], per_target_candidates[k]);
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& t : ev.targets) {
+      const double e = 100.0 * (t.dipole.position - f.truth.position).norm() / f.closest_range_m;
+      if (e < best) {
+        best = e;
+        f.entry = t.id;
+        f.entry_error_percent = e;
+        f.entry_overlapping = t.overlapping;
+      }
+      if (t.confident() && e <= 100.0 * options.found_fraction) f.found = true;
+    }
+    ev.true_targets.push_back(f);
+  }
+  for (const auto& t : ev.targets) {
+    if (!t.confident()) continue;
+    bool near = false;
+    for (const auto& f : ev.true_targets)
+      near = near || (t.dipole.position - f.truth.position).norm() <= options.found_fraction * f.closest_range_m;
+    if (!near) ++ev.confident_wrong;
+  }
   return ev;
 }
 

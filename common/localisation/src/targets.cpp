@@ -82,15 +82,32 @@ std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
   const auto span = [&](const std::vector<std::size_t>& c) {
     return members[c.back()].track_m - members[c.front()].track_m;
   };
+  // A target's cluster holds the track's closest approach to where it puts the target; a
+  // cluster whose position the track passes closest to elsewhere is the fringe of another
+  // cluster's target (the ends of an anomaly, where the range is large and the estimates
+  // scatter), or a transition.
+  const auto holdsClosestApproach = [&](const std::vector<std::size_t>& c) {
+    const Vec3 x = recentMedian(c, c.size(), pos);
+    std::size_t best = 0;
+    double best_r = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < members.size(); ++i) {
+      const double r = (centroidWorld(members[i].obs, geometry_) - x).norm();
+      if (r < best_r) {
+        best_r = r;
+        best = i;
+      }
+    }
+    return best >= c.front() && best <= c.back();
+  };
   std::vector<std::vector<std::size_t>> kept;
   for (auto& c : clusters) {
-    if (span(c) < options_.min_cluster_m) continue;
+    if (span(c) < options_.min_cluster_m || !holdsClosestApproach(c)) continue;
     if (!kept.empty()) {
       // The same target on both sides of a disturbance: one cluster.
       const Vec3 a = recentMedian(kept.back(), kept.back().size(), pos);
       const Vec3 b = recentMedian(c, c.size(), pos);
-      double range = members[c.front()].range_m;
-      for (const auto i : c) range = std::min(range, members[i].range_m);
+      double range = 0.0;
+      for (const auto i : c) range = std::max(range, members[i].range_m);
       if ((a - b).norm() <= options_.jump_fraction * range) {
         kept.back().insert(kept.back().end(), c.begin(), c.end());
         continue;
@@ -107,58 +124,84 @@ std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
     std::ostringstream why;
     why << "overlapping fields: no stable single-dipole solution over " << members.size()
         << " samples (" << members.back().track_m - members.front().track_m << " m of track)";
-    targets.push_back(fitCluster(all, why.str().c_str()));
+    targets.push_back(fitCluster(all, members, why.str().c_str()));
     return targets;
   }
   for (const auto& c : kept) {
     std::vector<const Member*> ms;
     for (const auto i : c) ms.push_back(&members[i]);
-    targets.push_back(fitCluster(ms, nullptr));
+    targets.push_back(fitCluster(ms, members, nullptr));
   }
   // Another target of the same anomaly contributing to this one's samples.
-  if (targets.size() > 1) {
-    for (std::size_t a = 0; a < targets.size(); ++a) {
-      for (std::size_t b = 0; b < targets.size(); ++b) {
-        if (a == b) continue;
-        double sum = 0.0;
-        std::size_t n = 0;
-        for (const auto i : kept[a]) {
-          const Member& m = members[i];
-          for (int s = 0; s < kSensorCount; ++s) {
-            sum += dipoleField(targets[b].dipole, m.obs.pose.toWorld(geometry_.positions()[s])).squaredNorm();
-            n += 3;
-          }
-        }
-        const double other = std::sqrt(sum / static_cast<double>(n));
-        if (other > options_.max_residual_fraction * targets[a].signal_rms_nT) {
-          std::ostringstream why;
-          why << "overlapping fields: target " << targets[b].id << " contributes "
-              << 100.0 * other / targets[a].signal_rms_nT << " % of this one's field here";
-          targets[a].overlapping = true;
-          targets[a].quality = targets[a].quality == "good" ? why.str() : targets[a].quality + "; " + why.str();
+  for (std::size_t a = 0; a < targets.size() && targets.size() > 1; ++a) {
+    double worst = 0.0;
+    std::size_t worst_b = a, others = 0;
+    for (std::size_t b = 0; b < targets.size(); ++b) {
+      if (a == b) continue;
+      double sum = 0.0;
+      std::size_t n = 0;
+      for (const auto i : kept[a]) {
+        for (int s = 0; s < kSensorCount; ++s) {
+          sum += dipoleField(targets[b].dipole,
+                             members[i].obs.pose.toWorld(geometry_.positions()[s])).squaredNorm();
+          n += 3;
         }
       }
+      const double other = std::sqrt(sum / static_cast<double>(n)) / targets[a].signal_rms_nT;
+      if (other > options_.max_residual_fraction) {
+        ++others;
+        if (other > worst) {
+          worst = other;
+          worst_b = b;
+        }
+      }
+    }
+    if (others > 0) {
+      std::ostringstream why;
+      why << "overlapping fields: target " << targets[worst_b].id << " contributes "
+          << static_cast<int>(std::lround(100.0 * worst)) << " % of this one's field here";
+      if (others > 1) why << " (and " << others - 1 << " more)";
+      targets[a].overlapping = true;
+      targets[a].quality = targets[a].quality == "good" ? why.str() : targets[a].quality + "; " + why.str();
     }
   }
   return targets;
 }
 
-SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& members,
+SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& cluster,
+                                         const std::vector<Member>& anomaly,
                                          const char* unresolved) {
   SurveyTarget t;
   t.id = next_id_++;
-  t.first_index = members.front()->index;
-  t.last_index = members.back()->index;
-  t.first_timestamp_ns = members.front()->timestamp_ns;
-  t.last_timestamp_ns = members.back()->timestamp_ns;
-  t.samples = members.size();
+  t.first_index = cluster.front()->index;
+  t.last_index = cluster.back()->index;
+  t.first_timestamp_ns = cluster.front()->timestamp_ns;
+  t.last_timestamp_ns = cluster.back()->timestamp_ns;
+  t.samples = cluster.size();
 
-  const Member* closest = members.front();
-  for (const Member* m : members)
+  // The cluster's position (componentwise median) and the anomaly's samples near it.
+  Vec3 x;
+  {
+    std::vector<double> v(cluster.size());
+    for (int a = 0; a < 3; ++a) {
+      for (std::size_t i = 0; i < cluster.size(); ++i) v[i] = positionOf(cluster[i]->estimate)[a];
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      x[a] = v[v.size() / 2];
+    }
+  }
+  const Member* closest = cluster.front();  // the cluster's estimate nearest to the track
+  for (const Member* m : cluster)
     if (m->range_m < closest->range_m) closest = m;
+  double cpa = std::numeric_limits<double>::infinity();
+  for (const auto& m : anomaly) cpa = std::min(cpa, (centroidWorld(m.obs, geometry_) - x).norm());
   std::vector<const Member*> near;
-  for (const Member* m : members)
-    if (m->range_m <= options_.fit_range_factor * closest->range_m) near.push_back(m);
+  std::size_t agreeing = 0;
+  for (const auto& m : anomaly) {
+    if ((centroidWorld(m.obs, geometry_) - x).norm() > options_.fit_range_factor * cpa) continue;
+    near.push_back(&m);
+    agreeing += m.index >= t.first_index && m.index <= t.last_index;
+  }
+  t.agreeing = near.empty() ? 0.0 : static_cast<double>(agreeing) / static_cast<double>(near.size());
   std::vector<ArrayObservation> window;
   const std::size_t n = near.size();
   const std::size_t cap = std::max<std::size_t>(options_.max_fit_samples, 2);
@@ -168,7 +211,7 @@ SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& membe
     for (std::size_t k = 0; k < cap; ++k) window.push_back(near[(k * (n - 1) + (cap - 1) / 2) / (cap - 1)]->obs);
   }
   t.fit_samples = window.size();
-  const Member* middle = members[members.size() / 2];
+  const Member* middle = cluster[cluster.size() / 2];
   const auto fit = refiner_.refine(window, geometry_, {closest->estimate, middle->estimate});
   t.noise_nT = options_.noise_nT > 0.0 ? options_.noise_nT : noise_nT_;
   if (!fit) {
@@ -204,9 +247,17 @@ SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& membe
   const bool above_noise = t.noise_nT <= 0.0 || t.residual_rms_nT > options_.max_residual_ratio * t.noise_nT;
   if (above_noise && t.residual_rms_nT > options_.max_residual_fraction * t.signal_rms_nT) {
     std::ostringstream why;
+    why.precision(3);
     why << "overlapping fields: one dipole leaves a residual of " << t.residual_rms_nT << " nT ("
         << 100.0 * t.residual_rms_nT / t.signal_rms_nT << " % of the target's field, noise "
         << t.noise_nT << " nT)";
+    problems.push_back(why.str());
+    t.overlapping = true;
+  }
+  if (t.agreeing < options_.min_agreeing) {
+    std::ostringstream why;
+    why << "overlapping fields: only " << static_cast<int>(std::lround(100.0 * t.agreeing))
+        << " % of the " << n << " samples near it agree on one position";
     problems.push_back(why.str());
     t.overlapping = true;
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "magtensor/localisation/localiser.hpp"
+#include "magtensor/localisation/targets.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
 namespace magtensor {
@@ -22,16 +23,34 @@ struct LocalisationFigures {
   std::string refusals;  // most frequent refusal reason with its count, empty if none
 };
 
+// One true target (issue 12): the per-sample figures of the samples it is the nearest target
+// of, and whether the target list found it.
+struct TrueTargetFigures {
+  Dipole truth;
+  double closest_range_m = 0.0;  // closest approach of the array centroid (truth)
+  LocalisationFigures refined;   // per-sample refined estimates, samples within max_range_m
+  bool found = false;            // a confident list entry within found_fraction of the range
+  std::uint32_t entry = 0;       // id of the nearest list entry (0: none)
+  double entry_error_percent = std::numeric_limits<double>::quiet_NaN();  // its |Δx0| / range
+  bool entry_overlapping = false;
+};
+
 struct LocalisationEvaluation {
   LocalisationFigures closed_form;
   LocalisationFigures refined;
   std::optional<BackgroundEstimate> background;  // what was used
   std::string background_error;                  // why there was none
+  std::vector<SurveyTarget> targets;             // the target list (targets.hpp)
+  std::vector<TrueTargetFigures> true_targets;   // per true target, scenario order
+  // Confident list entries farther than found_fraction of the range from every true target.
+  std::size_t confident_wrong = 0;
 };
 
 struct LocalisationEvaluationOptions {
   double max_range_m = 60.0;  // score samples whose array centroid is within this of the target
+  double found_fraction = 0.01;  // a list entry within 1 % of the closest range finds a target
   LocaliserOptions localiser = defaultLocaliser();
+  TargetSeparationOptions targets;
   static LocaliserOptions defaultLocaliser() {
     LocaliserOptions o;
     o.background.fallback_quietest = 50;  // uncompensated data has no near-zero tensor
@@ -54,7 +73,10 @@ struct LocalisationEvaluationOptions {
 //     samples allowed, reported in `background`);
 //  3. runs a Localiser with that background over the samples in order (window reset at each
 //     segment change), and scores the samples whose centroid (truth) is within max_range_m of
-//     the nearest target (truth): closed form and refined estimates separately.
+//     the nearest target (truth): closed form and refined estimates separately, and per target;
+//  4. separates the anomalies into a target list (TargetSeparator; noise from the background's
+//     quiet samples unless options.targets.noise_nT is set) and matches it with the truth.
+// Time and memory are linear in the number of samples (bounded windows).
 // Call it once with the default compensation (→ closed_form, refined) and once with
 // Calibration{} (kind None → uncompensated_closed_form, uncompensated_refined).
 LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& samples,

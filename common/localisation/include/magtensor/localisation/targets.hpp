@@ -8,15 +8,19 @@
 // closed form) are clustered along the track: an estimate farther than `jump_fraction` of its
 // range from the median of its cluster's recent estimates starts a new cluster; clusters that
 // span less than `min_cluster_m` of track are the transitions between targets and are dropped;
-// neighbouring clusters at the same place are merged. Each remaining cluster is one target,
-// fitted once more (refinement_problem.hpp) over its samples within `fit_range_factor` × its
-// closest range, thinned to `max_fit_samples`.
+// neighbouring clusters at the same place are merged, and a cluster must hold the track's
+// closest approach to its own position (else it is the fringe of another). Each remaining
+// cluster is one target, fitted once more (refinement_problem.hpp) over the anomaly's samples
+// within `fit_range_factor` × the closest range of its position — chosen by geometry, not by
+// the clustering — thinned to `max_fit_samples`.
 //
 // Overlapping fields: one dipole cannot explain two. A target is flagged `overlapping` (with
 // the reason) when the fit's residual RMS exceeds both max_residual_ratio × noise and
-// max_residual_fraction of the target's own field there, when another target of the same
-// anomaly contributes more than max_residual_fraction of its field over its samples, or when
-// an anomaly has no stable cluster at all (then one flagged entry covers the whole anomaly).
+// max_residual_fraction of the target's own field there; when fewer than min_agreeing of the
+// fit's samples gave estimates in its cluster (the estimate wanders: more than one source);
+// when another target of the same anomaly contributes more than max_residual_fraction of its
+// field over its samples; or when an anomaly has no stable cluster at all (then one flagged
+// entry covers the whole anomaly).
 // A flagged target is never "confident": its position is the best single-dipole guess only.
 #include <cstdint>
 #include <string>
@@ -37,6 +41,7 @@ struct TargetSeparationOptions {
   double noise_nT = 0.0;             // sensor σ; 0: the background's quiet-sample spread
   double max_residual_ratio = 3.0;   // residual RMS / noise above this …
   double max_residual_fraction = 0.02;  // … and above this fraction of the field: overlapping
+  double min_agreeing = 0.5;         // of the fit's samples, the fraction in the cluster
   RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
 };
 
@@ -53,6 +58,7 @@ struct SurveyTarget {
   std::int64_t first_timestamp_ns = 0, last_timestamp_ns = 0;
   std::size_t samples = 0;
   std::size_t fit_samples = 0;
+  double agreeing = 0.0;             // fraction of the fit's samples whose estimate is in the cluster
   double residual_rms_nT = 0.0;      // final fit
   double signal_rms_nT = 0.0;        // RMS of the target's field over the fit's readings
   double noise_nT = 0.0;             // the noise the residual was compared with
@@ -87,7 +93,8 @@ class TargetSeparator {
     double track_m;
   };
   std::vector<SurveyTarget> closeAnomaly();
-  SurveyTarget fitCluster(const std::vector<const Member*>& members, const char* unresolved);
+  SurveyTarget fitCluster(const std::vector<const Member*>& cluster,
+                          const std::vector<Member>& anomaly, const char* unresolved);
 
   Tetrahedron geometry_;
   TargetSeparationOptions options_;
