@@ -7,6 +7,10 @@ magtensor_add_gtest(magtensor-test-localisation-reference
   SOURCES reference_scenario_test.cpp
   LIBS magtensor_localisation magtensor_evaluation magtensor_scenario
   LABELS localisation)
+magtensor_add_gtest(magtensor-test-localisation-targets
+  SOURCES targets_test.cpp
+  LIBS magtensor_localisation magtensor_evaluation magtensor_scenario
+  LABELS localisation)
 if(TARGET magtensor_localisation_logic)
   magtensor_add_gtest(magtensor-test-localisation-component
     SOURCES component_test.cpp

@@ -88,9 +88,10 @@ TEST(ReferenceScenario, CompensatedAccuracyMeetsIssueFive) {
   EXPECT_GT(ev.closed_form.candidates, 100u);
   EXPECT_EQ(ev.closed_form.samples, ev.closed_form.candidates);
   EXPECT_EQ(ev.refined.samples, ev.refined.candidates);
-  EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
-  EXPECT_LE(ev.refined.position_error_median_percent, 0.5);
-  EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
+  // Issue 12: no worse than issue 5's figures (closed form 0.078 %, refined 0.017 %).
+  EXPECT_LE(ev.closed_form.position_error_median_percent, 0.15);
+  EXPECT_LE(ev.refined.position_error_median_percent, 0.03);
+  EXPECT_LE(ev.refined.moment_error_median_percent, 0.1);
 }
 
 TEST(ReferenceScenario, LinearisedCompensationMeetsIssueFiveWithTheAbsoluteFieldCorrected) {
@@ -131,6 +132,11 @@ TEST_P(IdentifiedCalibration, MeetsIssueFive) {
   EXPECT_LE(ev.closed_form.position_error_median_percent, 2.0);
   EXPECT_LE(ev.refined.position_error_median_percent, 0.5);
   EXPECT_LE(ev.refined.moment_error_median_percent, 2.0);
+  if (std::string(GetParam()) == "sensor-level") {
+    // Issue 12: what magtensor-eval reports by default, no worse than issue 5 (0.105 / 0.019 %).
+    EXPECT_LE(ev.closed_form.position_error_median_percent, 0.15);
+    EXPECT_LE(ev.refined.position_error_median_percent, 0.03);
+  }
 }
 INSTANTIATE_TEST_SUITE_P(ReferenceScenario, IdentifiedCalibration,
                          ::testing::Values("sensor-level", "uniform-field"),

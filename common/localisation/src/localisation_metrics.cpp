@@ -90,6 +90,7 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
   std::vector<double> closest(truths.size(), std::numeric_limits<double>::infinity());
   Scores closed, refined;
   std::size_t candidates = 0;
+  std::vector<double> iterations;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const SampleTruth& truth = samples[i].truth;
     if (i > 0 && samples[i].segment_index != samples[i - 1].segment_index) loc.resetWindow();
@@ -118,6 +119,12 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     // Samples far from the target still feed the window (as the process would).
     const LocalisationOutput out = loc.process(obs[i]);
     keep(separator.add(i, out));
+    if (out.refined) {
+      ++ev.refinements;
+      ev.refinements_converged += out.refined->quality.converged;
+      iterations.push_back(out.refined->iterations);
+      ev.refinement_iterations_max = std::max(ev.refinement_iterations_max, out.refined->iterations);
+    }
     if (!scored) continue;
     ++candidates;
     const bool per = target_index < per_target.size();
@@ -136,6 +143,7 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     }
   }
   keep(separator.finish());
+  ev.refinement_iterations_median = quantile(iterations, 0.5);
   ev.closed_form = figures(closed, candidates);
   ev.refined = figures(refined, candidates);
 

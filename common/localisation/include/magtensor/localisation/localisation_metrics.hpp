@@ -44,6 +44,11 @@ struct LocalisationEvaluation {
   std::vector<TrueTargetFigures> true_targets;   // per true target, scenario order
   // Confident list entries farther than found_fraction of the range from every true target.
   std::size_t confident_wrong = 0;
+  // Every refinement the Localiser ran (all samples, not only the scored ones).
+  std::size_t refinements = 0;
+  std::size_t refinements_converged = 0;  // within the iteration limit
+  double refinement_iterations_median = std::numeric_limits<double>::quiet_NaN();
+  int refinement_iterations_max = 0;
 };
 
 struct LocalisationEvaluationOptions {
