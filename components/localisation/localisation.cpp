@@ -39,6 +39,7 @@ std::optional<LocalisationRejection> TargetLocaliser::offerCalibration(const Cal
   }
   background_dirty_ = true;
   background_.reset();
+  last_refresh_ns_.reset();
   localiser_.resetWindow();
   window_ids_.clear();
   return std::nullopt;
@@ -118,9 +119,16 @@ std::optional<SensorVectors> TargetLocaliser::rawReadings(const TensorInput& t) 
   return raw;
 }
 
-void TargetLocaliser::refreshBackground() {
+void TargetLocaliser::refreshBackground(std::int64_t now_ns) {
   if (!background_dirty_) return;
+  // Re-estimating is linear in the quiet samples kept: once there is a background, at most once
+  // per background_refresh_s of source time (a survey alternating quiet and target samples
+  // would otherwise re-fit thousands of samples per sample).
+  if (background_ && last_refresh_ns_ &&
+      static_cast<double>(now_ns - *last_refresh_ns_) * 1e-9 < settings_.background_refresh_s)
+    return;
   background_dirty_ = false;
+  last_refresh_ns_ = now_ns;
   BackgroundOptions opt = settings_.localiser.background;
   opt.fallback_quietest = 0;  // a stream only uses samples that really are quiet
   const auto bg = estimateBackground(quiet_, opt);
@@ -150,12 +158,14 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
       observationFromTensor(geometry_, n.pose, t.compensated, t.calibrated_field, t.source_timestamp_ns);
   if (obs.tensor_body.norm() <= settings_.localiser.background.max_gradient_norm_nT_per_m) {
     quiet_.push_back(obs);
-    if (quiet_.size() > settings_.history_samples) quiet_.erase(quiet_.begin());
+    // Drop the oldest in chunks of a tenth: amortised O(1) per sample.
+    if (quiet_.size() > settings_.history_samples + settings_.history_samples / 10)
+      quiet_.erase(quiet_.begin(), quiet_.begin() + static_cast<std::ptrdiff_t>(quiet_.size() - settings_.history_samples));
     background_dirty_ = true;
     step.no_estimate = "quiet sample (background)";
     return step;
   }
-  refreshBackground();
+  refreshBackground(t.source_timestamp_ns);
   if (!background_) {
     step.no_estimate = "no background: " + std::to_string(quiet_.size()) + " quiet samples";
     return step;

@@ -27,7 +27,8 @@ struct LocalisationSettings {
   std::uint32_t array_id = 1;
   SensorVectors positions{};          // nominal sensor positions (body frame, m)
   LocaliserOptions localiser;
-  double publish_period_s = 1.0;      // at most one estimate per period (source clock)
+  double publish_period_s = 1.0;      // at most one estimate per period (source clock); 0: every sample
+  double background_refresh_s = 10.0; // background re-estimated at most this often (source clock)
   bool publish_closed_form = true;    // publish the closed form when no usable refinement
   std::size_t history_samples = 6000; // paired samples kept for re-estimating the background
   // Unpaired tensors / navigation states kept. Navigation comes straight from the acquisition,
@@ -107,7 +108,7 @@ class TargetLocaliser {
   LocalisationStep pairIfComplete(std::uint64_t sequence);
   LocalisationStep process(const TensorInput& t, const NavigationInput& n);
   std::optional<SensorVectors> rawReadings(const TensorInput& t) const;
-  void refreshBackground();
+  void refreshBackground(std::int64_t now_ns);
 
   LocalisationSettings settings_;
   Tetrahedron geometry_;
@@ -119,6 +120,7 @@ class TargetLocaliser {
   std::vector<ArrayObservation> quiet_;  // quiet samples under the current calibration (≤ history)
   bool background_dirty_ = false;
   std::optional<BackgroundEstimate> background_;
+  std::optional<std::int64_t> last_refresh_ns_;
   std::deque<std::pair<std::uint64_t, std::int64_t>> window_ids_;  // sequence, timestamp
   std::uint32_t target_id_ = 1;
   bool had_estimate_ = false;

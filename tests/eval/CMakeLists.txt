@@ -10,3 +10,10 @@ magtensor_add_gtest(magtensor-test-eval-options
   LIBS magtensor_eval_report
   LABELS eval)
 target_include_directories(magtensor-test-eval-options PRIVATE ${MAGTENSOR_SOURCE_DIR}/components/eval)
+
+# Issue 12: every magtensor-eval block the READMEs quote is what magtensor-eval prints.
+add_test(NAME eval.readme_tables_match_output
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme_tables.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}
+          ${MAGTENSOR_SOURCE_DIR}/README.md ${MAGTENSOR_SOURCE_DIR}/common/localisation/README.md)
+set_tests_properties(eval.readme_tables_match_output PROPERTIES LABELS eval TIMEOUT 900)
