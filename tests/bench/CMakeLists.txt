@@ -17,3 +17,14 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(magtensor-bench-pipeline bench_pipeline.cpp)
 target_link_libraries(magtensor-bench-pipeline PRIVATE magtensor_idl nlohmann_json::nlohmann_json)
 target_compile_definitions(magtensor-bench-pipeline PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+
+# magtensor-bench-eval-survey: magtensor-eval's work on 250, 2 500 and 25 000 samples (issue 12).
+if(TARGET magtensor_evaluation)
+  add_executable(magtensor-bench-eval-survey bench_eval_survey.cpp)
+  target_link_libraries(magtensor-bench-eval-survey PRIVATE magtensor_evaluation benchmark::benchmark)
+  target_compile_definitions(magtensor-bench-eval-survey PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+  # Smoke run on the shortest survey only; the 25 000-sample run is read by people (README).
+  add_test(NAME bench.eval_survey_smoke
+    COMMAND magtensor-bench-eval-survey --benchmark_filter=BM_EvalSurvey/250$)
+  set_tests_properties(bench.eval_survey_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

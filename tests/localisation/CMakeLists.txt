@@ -46,3 +46,14 @@ add_executable(magtensor-bench-localisation bench_localisation.cpp)
 target_link_libraries(magtensor-bench-localisation PRIVATE magtensor_localisation benchmark::benchmark)
 add_test(NAME bench.localisation_smoke COMMAND magtensor-bench-localisation --benchmark_min_time=0.01)
 set_tests_properties(bench.localisation_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 120)
+
+# magtensor-localisation's logic publishing every sample at 10 and 100 Hz (issue 12).
+if(TARGET magtensor_localisation_logic)
+  add_executable(magtensor-bench-localisation-process bench_process.cpp)
+  target_link_libraries(magtensor-bench-localisation-process PRIVATE magtensor_localisation_logic
+    magtensor_scenario benchmark::benchmark)
+  target_compile_definitions(magtensor-bench-localisation-process PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+  add_test(NAME bench.localisation_process_smoke
+    COMMAND magtensor-bench-localisation-process --benchmark_filter=BM_ProcessPerSample/10$ --benchmark_min_time=0.01)
+  set_tests_properties(bench.localisation_process_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 300)
+endif()
