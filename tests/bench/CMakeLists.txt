@@ -25,6 +25,8 @@ if(TARGET magtensor_evaluation)
   target_compile_definitions(magtensor-bench-eval-survey PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
   # Smoke run on the shortest survey only; the 25 000-sample run is read by people (README).
   add_test(NAME bench.eval_survey_smoke
-    COMMAND magtensor-bench-eval-survey --benchmark_filter=BM_EvalSurvey/250$)
-  set_tests_properties(bench.eval_survey_smoke PROPERTIES LABELS bench TIMEOUT 300)
+    COMMAND magtensor-bench-eval-survey --benchmark_filter=BM_EvalSurvey/250/)
+  # It must have run (a filter that matches nothing also exits 0).
+  set_tests_properties(bench.eval_survey_smoke PROPERTIES LABELS bench TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "BM_EvalSurvey/250/iterations:1 .*targets=1")
 endif()

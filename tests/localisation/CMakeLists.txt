@@ -55,5 +55,6 @@ if(TARGET magtensor_localisation_logic)
   target_compile_definitions(magtensor-bench-localisation-process PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
   add_test(NAME bench.localisation_process_smoke
     COMMAND magtensor-bench-localisation-process --benchmark_filter=BM_ProcessPerSample/10$ --benchmark_min_time=0.01)
-  set_tests_properties(bench.localisation_process_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 300)
+  set_tests_properties(bench.localisation_process_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "BM_ProcessPerSample/10 .*published=")
 endif()
