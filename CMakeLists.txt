@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(magtensor VERSION 0.1.0 LANGUAGES CXX)
+project(magtensor VERSION 0.1.0 LANGUAGES CXX C)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,6 +17,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tinyxml2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(Ceres REQUIRED)  # localisation refinement (issue 12)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(GTest REQUIRED)
@@ -31,6 +32,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
 endif()
 add_subdirectory(components)
+# Minimal subscribers for integrators (Fast DDS C++, Cyclone DDS C), run by tests/interop.
+add_subdirectory(examples)
 
 include(CTest)
 if(BUILD_TESTING)
@@ -44,7 +47,7 @@ endif()
 include(GNUInstallDirs)
 install(TARGETS magtensor-acquisition magtensor-compensation magtensor-identification
   magtensor-localisation magtensor-recorder magtensor-monitor magtensor-request magtensor-eval
-  magtensor-launch
+  magtensor-launch magtensor-echo magtensor-record magtensor-replay
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY deploy/config deploy/qos deploy/scenarios deploy/hosts deploy/systemd
   DESTINATION ${CMAKE_INSTALL_DATADIR}/magtensor)
