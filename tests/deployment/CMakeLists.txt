@@ -13,7 +13,8 @@ foreach(name pipeline_multicast pipeline_unicast pipeline_discovery_server kill_
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/netns_harness.py ${name}
       --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR}
       --work ${CMAKE_CURRENT_BINARY_DIR}/${name})
-  set_tests_properties(multihost.${name} PROPERTIES TIMEOUT 300 LABELS "multihost" SKIP_RETURN_CODE 77)
+  # RUN_SERIAL: three real-time hosts load the machine; timing tests beside them would suffer.
+  set_tests_properties(multihost.${name} PROPERTIES TIMEOUT 300 LABELS "multihost" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
 
 # cmake --install into a scratch prefix; the installed programs find their files there.

@@ -230,7 +230,9 @@ def run_pipeline(s, variant, mode):
     mission = s.launch("mission", f"{variant}/mission.xml")
     payload = s.launch("payload", f"{variant}/payload.xml")
     mission.wait_log(r"event=component_started name=identification host=mission", 20)
-    payload.wait_log(r"event=component_started name=localisation host=payload", 20)
+    # Tensors are VOLATILE: the recorder must have matched the compensator (across hosts)
+    # before the first sample, or it misses the first tensors by design.
+    payload.wait_log(r"component=recorder event=tensor_writer_matched", 30)
     sensor = s.launch("sensor", f"{variant}/sensor.xml")
     # The acquisition waits for compensation and identification on the mission host (discovery
     # across the bridge), plays the 65 s scenario in real time and exits; so does its host.
