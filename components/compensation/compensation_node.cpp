@@ -1,6 +1,7 @@
 #include "compensation_node.hpp"
 
 #include <cmath>
+#include <mutex>
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
@@ -8,7 +9,6 @@
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
-#include "magtensor/dds/queue.hpp"
 #include "magtensor/dds/shutdown.hpp"
 #include "magtensor/dds/status.hpp"
 #include "sensorPubSubTypes.h"
@@ -68,72 +68,77 @@ m::TensorSample toMsg(const TensorResult& r) {
 }
 }  // namespace
 
+// Samples are compensated on the DDS thread that delivers them, under one mutex with the
+// calibration intake: no hand-off queue and no thread switch per sample (half the latency
+// and CPU of the hop, magtensor-bench-pipeline), and nothing to overflow but the raw
+// reader's own KEEP_LAST history (its seconds of data, deploy/qos/magtensor.xml). The work
+// per sample is a few microseconds of arithmetic and a write that never waits for a reader.
 struct CompensationNode::Impl {
-  using Item = std::variant<m::RawArraySample, m::Calibration>;
   explicit Impl(CompensationConfig c)
       : config(std::move(c)),
         logic(config.array.id, Tetrahedron(config.array.positions)),
         participant(config.common),
-        // As many raw samples as the raw reader's history: the same seconds of data.
-        queue("compensation_input", participant.readerHistoryDepth(config.common.topic("raw_sample").profile),
-              participant.events(), [](const Item& i) { return std::holds_alternative<m::RawArraySample>(i); }),
         tensors(participant, config.common.topic("tensor")),
-        status(participant, config.common, counters),
-        calibration_reader(participant, config.common.topic("calibration"),
-                           [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
-        raw_reader(participant, config.common.topic("raw_sample"),
-                   [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {}
+        status(participant, config.common, counters) {}
+
+  void onCalibration(const m::Calibration& cal) {
+    std::lock_guard<std::mutex> l(mutex);
+    const auto taken = dds::takeCalibration(
+        cal, counters, [&](const Calibration& x, std::uint32_t id) { return logic.offer(x, id); });
+    if (!taken) return;
+    const Calibration& c = *taken;
+    dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
+        .kv("kind", toString(c.kind)).kv("identifier", cal.identifier().to_string()).kv("rank", c.rank);
+    status.setState(dds::ComponentState::Running, "calibration " + std::to_string(c.version) + " (" + c.method + ")");
+  }
+
+  void onRaw(const m::RawArraySample& raw) {
+    std::lock_guard<std::mutex> l(mutex);
+    counters.received();
+    auto out = logic.process(dds::fromMsg(raw));
+    if (auto* rej = std::get_if<Rejection>(&out)) {
+      counters.rejected(rej->reason);
+      dds::warnLog("sample_rejected").kv("reason", rej->reason).kv("detail", rej->message);
+      return;
+    }
+    if (!tensors.write(toMsg(std::get<TensorResult>(out)))) {
+      counters.rejected("write_failed");
+      dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
+      return;
+    }
+    counters.published();  // never waits for a tensor reader: a slow one costs only itself
+  }
+
   CompensationConfig config;
   Compensator logic;
-  dds::Participant participant;
-  dds::BoundedQueue<Item> queue;
+  std::mutex mutex;  // logic and the tensor writer: the calibration and raw readers' threads
   dds::Counters counters;
+  dds::Participant participant;
   dds::Publisher<m::TensorSample, m::TensorSamplePubSubType> tensors;
   dds::StatusReporter status;
-  dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
-  dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType> raw_reader;
+  // Created by run(), destroyed first (their callbacks use everything above).
+  std::unique_ptr<dds::Subscriber<m::Calibration, m::CalibrationPubSubType>> calibration_reader;
+  std::unique_ptr<dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType>> raw_reader;
 };
 
 CompensationNode::CompensationNode(CompensationConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 CompensationNode::~CompensationNode() {
-  if (impl_) impl_->status.setState(dds::ComponentState::Stopping, "shutting down");
+  if (!impl_) return;
+  impl_->raw_reader.reset();
+  impl_->calibration_reader.reset();
+  impl_->status.setState(dds::ComponentState::Stopping, "shutting down");
 }
 
 int CompensationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration");
-  dds::infoLog("input_queue").kv("capacity", I.queue.capacity()).kv("profile", I.config.common.topic("raw_sample").profile);
-  while (!dds::Shutdown::requested()) {
-    I.status.tick();
-    auto item = I.queue.popFor(100ms);
-    if (!item) continue;
-    if (auto* cal = std::get_if<m::Calibration>(&*item)) {
-      const auto taken = dds::takeCalibration(
-          *cal, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offer(x, id); });
-      if (taken) {
-        const Calibration& c = *taken;
-        dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
-            .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank);
-        I.status.setState(dds::ComponentState::Running,
-                          "calibration " + std::to_string(c.version) + " (" + c.method + ")");
-      }
-      continue;
-    }
-    const auto& raw = std::get<m::RawArraySample>(*item);
-    I.counters.received();
-    auto out = I.logic.process(dds::fromMsg(raw));
-    if (auto* rej = std::get_if<Rejection>(&out)) {
-      I.counters.rejected(rej->reason);
-      dds::warnLog("sample_rejected").kv("reason", rej->reason).kv("detail", rej->message);
-      continue;
-    }
-    if (!I.tensors.write(toMsg(std::get<TensorResult>(out)))) {
-      I.counters.rejected("write_failed");
-      dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
-      continue;
-    }
-    I.counters.published();  // never waits for a tensor reader: a slow one costs only itself
-  }
+  I.calibration_reader = std::make_unique<dds::Subscriber<m::Calibration, m::CalibrationPubSubType>>(
+      I.participant, I.config.common.topic("calibration"), [&I](const m::Calibration& c, const auto&) { I.onCalibration(c); });
+  I.raw_reader = std::make_unique<dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType>>(
+      I.participant, I.config.common.topic("raw_sample"), [&I](const m::RawArraySample& s, const auto&) { I.onRaw(s); });
+  while (!dds::Shutdown::waitFor(100ms)) I.status.tick();
+  I.raw_reader.reset();
+  I.calibration_reader.reset();
   I.tensors.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();
   dds::infoLog("compensation_stopped").kv("received", snap.received).kv("published", snap.published)
