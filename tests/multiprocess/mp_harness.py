@@ -373,16 +373,18 @@ def short_scenario(s, name, manoeuvre, passing):
 
 
 def case_frozen_tensor_reader(s):
-    """One of two tensor readers is frozen (SIGSTOP) for longer than its history (12 s against
-    the 10 s of tensor_10hz): the other gets every tensor on time, the frozen one reports its
-    gap after SIGCONT, and neither the acquisition nor the compensation waits for it."""
-    short = short_scenario(s, "frozen.xml", 20, 230)  # 250 samples, 25 s at 10 Hz
+    """One of two tensor readers is frozen (SIGSTOP) for 30 s, longer than its history (10 s of
+    tensor_10hz) plus what the transport buffers (a shared-memory port holds ~25 s of this
+    stream) and the 20 s participant lease: the other gets every tensor on time, the frozen
+    one reports its gap after SIGCONT, and neither the acquisition nor the compensation waits
+    for it (the writer drops the frozen participant at its lease and matches it again)."""
+    short = short_scenario(s, "frozen.xml", 20, 380)  # 400 samples, 40 s at 10 Hz
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     comp.wait_log(r"event=state state=running", 20)
     healthy = s.start("recorder-healthy", "magtensor-recorder", "recorder.xml", "--scenario", short,
-                      "--timeout-ms", "90000", "--out", os.path.join(s.work, "healthy.csv"))
+                      "--timeout-ms", "120000", "--out", os.path.join(s.work, "healthy.csv"))
     frozen = s.start("recorder-frozen", "magtensor-recorder", "recorder.xml", "--scenario", short,
-                     "--timeout-ms", "90000", "--out", os.path.join(s.work, "frozen.csv"))
+                     "--timeout-ms", "120000", "--out", os.path.join(s.work, "frozen.csv"))
     healthy.wait_log(r"event=tensor_writer_matched", 20)
     frozen.wait_log(r"event=tensor_writer_matched", 20)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
@@ -392,33 +394,38 @@ def case_frozen_tensor_reader(s):
     time.sleep(3.0)  # the frozen reader first receives a few seconds of tensors
     os.kill(frozen.p.pid, signal.SIGSTOP)
     try:
-        time.sleep(12.0)
+        time.sleep(30.0)
     finally:
         os.kill(frozen.p.pid, signal.SIGCONT)
     expect_clean_exit(acq, acq.wait_exit(60))
     elapsed = time.monotonic() - t0
-    # 250 samples at 10 Hz: the last leaves 24.9 s after the first. Had a writer waited for the
-    # frozen reader (5 s per window before this issue), the run would take 12 s longer.
-    check(elapsed < 27.0, f"acquisition took {elapsed:.1f} s for 25 s of samples: a writer waited")
+    # 400 samples at 10 Hz: the last leaves 39.9 s after the first. A writer that waited for
+    # the frozen reader (5 s per 50 samples before this issue) would take far longer.
+    check(elapsed < 42.0, f"acquisition took {elapsed:.1f} s for 40 s of samples: a writer waited")
     expect_clean_exit(healthy, healthy.wait_exit(30))
     j = healthy.json()
     check(j["met"] and j["missing"] == 0 and j["gaps"] == 0, f"the healthy reader lost tensors: {j}")
+    m, _ = frozen.wait_log(r"event=sequence_gap .*first_missing=(\d+) missing=(\d+) resumed_at=(\d+)", 20)
+    missing = int(m.group(2))
+    check(missing >= 50, f"frozen 30 s, but only {missing} tensors reported missing")
+    # On time while the other reader is frozen: from the tensor before its gap to ten after it
+    # resumed, no two consecutive tensors of the healthy reader are more than two sample
+    # periods apart (outside that window nothing is frozen).
+    first, last = int(m.group(1)) - 1, int(m.group(3)) + 10
     with open(os.path.join(s.work, "healthy.csv")) as f:
         rows = [l.split(",") for l in f.read().splitlines()[1:]]
-    received = [int(r[-1]) for r in sorted(rows, key=lambda r: int(r[0]))]
-    worst = max(b - a for a, b in zip(received, received[1:])) / 1e9
-    check(worst <= 0.2, f"the healthy reader waited {worst:.3f} s between two tensors (> 2 periods of 0.1 s)")
-    m, _ = frozen.wait_log(r"event=sequence_gap .*first_missing=(\d+) missing=(\d+)", 20)
-    missing = int(m.group(2))
-    check(missing >= 15, f"frozen 12 s with a 10 s history, but only {missing} tensors reported missing")
-    frozen.wait_log(r"event=sample_lost topic=magtensor/tensor count=\d+ writers=\S+", 10)
+    received = {int(r[0]): int(r[-1]) for r in rows}
+    window = [received[q] for q in range(first, last + 1)]
+    worst = max(b - a for a, b in zip(window, window[1:])) / 1e9
+    check(worst <= 0.2, f"while the other reader was frozen the healthy one waited {worst:.3f} s between two "
+          f"tensors (> 2 periods of 0.1 s)")
     rc = frozen.stop()
     check(rc in (0, 3), f"frozen recorder exited with {rc}")
     jf = frozen.json()
-    check(jf["gaps"] >= 1 and jf["missing"] >= 15, f"frozen reader's summary shows no gap: {jf}")
+    check(jf["gaps"] >= 1 and jf["missing"] >= 50, f"frozen reader's summary shows no gap: {jf}")
     expect_clean_exit(comp, comp.stop())
-    print(f"healthy reader 250/250, longest wait {worst * 1000:.0f} ms; frozen reader reported {missing} "
-          f"missing tensors after SIGCONT; acquisition ran {elapsed:.1f} s")
+    print(f"healthy reader 400/400, longest wait {worst * 1000:.0f} ms while the other was frozen; frozen reader "
+          f"reported {missing} missing tensors after SIGCONT; acquisition ran {elapsed:.1f} s")
 
 
 def case_incompatible_foreign_writer(s):
