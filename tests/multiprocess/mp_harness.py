@@ -374,21 +374,25 @@ def short_scenario(s, name, manoeuvre, passing):
 
 def case_frozen_tensor_reader(s):
     """One of two tensor readers is frozen (SIGSTOP) for 30 s, longer than its history (10 s of
-    tensor_10hz) plus what the transport buffers (a shared-memory port holds ~25 s of this
-    stream) and the 20 s participant lease: the other gets every tensor on time, the frozen
+    tensor_10hz) plus what the transport buffers and the 20 s participant lease: the other gets every tensor on time, the frozen
     one reports its gap after SIGCONT, and neither the acquisition nor the compensation waits
     for it (the writer drops the frozen participant at its lease and matches it again)."""
     short = short_scenario(s, "frozen.xml", 20, 380)  # 400 samples, 40 s at 10 Hz
-    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    # UDP loopback only, as between the vehicle's computers. (Over Fast DDS 2.9 shared memory a
+    # frozen listener's port is marked broken and each re-check holds the writer for the SHM
+    # healthy_check_timeout_ms: 50 ms in our profile, 1 s by default; under heavy load that
+    # added up to 0.26 s gaps for the healthy reader. See deploy/qos/magtensor.xml.)
+    udp = ("--participant-profile", "magtensor_participant_loopback_udp")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *udp)
     comp.wait_log(r"event=state state=running", 20)
     healthy = s.start("recorder-healthy", "magtensor-recorder", "recorder.xml", "--scenario", short,
-                      "--timeout-ms", "120000", "--out", os.path.join(s.work, "healthy.csv"))
+                      "--timeout-ms", "120000", "--out", os.path.join(s.work, "healthy.csv"), *udp)
     frozen = s.start("recorder-frozen", "magtensor-recorder", "recorder.xml", "--scenario", short,
-                     "--timeout-ms", "120000", "--out", os.path.join(s.work, "frozen.csv"))
+                     "--timeout-ms", "120000", "--out", os.path.join(s.work, "frozen.csv"), *udp)
     healthy.wait_log(r"event=tensor_writer_matched", 20)
     frozen.wait_log(r"event=tensor_writer_matched", 20)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
-                  "--pace", "real-time", "--wait-readers", "1")
+                  "--pace", "real-time", "--wait-readers", "1", *udp)
     acq.wait_log(r"event=state state=running", 20)
     t0 = time.monotonic()
     time.sleep(3.0)  # the frozen reader first receives a few seconds of tensors
