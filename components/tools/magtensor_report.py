@@ -84,18 +84,18 @@ def run_spans(samples):
 
 
 def match_runs(tensors, truth):
-    """Tensor run -> truth run received at the same time (a recording can hold runs without
-    truth, e.g. calibration runs with --truth false, so run numbers alone do not pair them)."""
-    slack = 1_000_000_000  # tensors follow their raw sample (and its truth) within well under 1 s
+    """Tensor run -> the truth run received at the same time. A recording can hold runs without
+    truth (calibration runs with --truth false) and runs of one scenario share sequence numbers
+    and timestamps, so a tensor run is paired only with a truth run whose reception overlaps at
+    least half of its own."""
     out = {}
+    truth_spans = run_spans(truth)
     for i, (a0, a1) in enumerate(run_spans(tensors)):
-        best, overlap = None, 0
-        for j, (b0, b1) in enumerate(run_spans(truth)):
-            o = min(a1, b1 + slack) - max(a0, b0 - slack)
-            if o > overlap:
-                best, overlap = j, o
-        if best is not None:
-            out[i] = best
+        need = 0.5 * (a1 - a0 + 1_000_000)  # + 1 ms: a run of one sample
+        for j, (b0, b1) in enumerate(truth_spans):
+            if min(a1, b1) - max(a0, b0) + 1_000_000 >= need:
+                out[i] = j
+                break
     return out
 
 
