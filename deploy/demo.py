@@ -55,8 +55,10 @@ def main():
         return p
 
     def acquisition(name, readers, *extra):
-        a = start(name, "magtensor-acquisition", "acquisition.xml", "--pace", o.pace, "--wait-readers", str(readers),
-                  *extra)
+        # + 1: magtensor-record reads the raw samples too, so the acquisition also waits for it
+        # (its truth reader then has matched before the first sample: the report needs them all).
+        a = start(name, "magtensor-acquisition", "acquisition.xml", "--pace", o.pace, "--wait-readers",
+                  str(readers + 1), *extra)
         check(a.wait_exit(run_timeout) == 0, f"{name} failed; log {a.log_path}")
 
     results = []
@@ -70,7 +72,7 @@ def main():
         # the end (magtensor-report: figures + index.html).
         recording = os.path.join(o.out, "recording")
         bag = start("record", "magtensor-record", "record.xml", "--out", recording,
-                    "--topics", "tensor,truth,calibration,target_estimate,status")
+                    "--topics", "raw_sample,tensor,truth,calibration,target_estimate,status")
         bag.wait_log(r"event=record_started", 20)
         comp = start("compensation", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 20)

@@ -224,11 +224,14 @@ def case_report(s):
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
-                  "--topics", "tensor,truth,calibration,target_estimate")
+                  "--topics", "raw_sample,tensor,truth,calibration,target_estimate")
     loc.wait_log(r"event=tensor_writer_matched", 30)
     ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
-    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--wait-readers", "2")
+    # Raw-sample readers: compensation, identification and the recorder. The recorder reads raw
+    # samples so that the acquisition waits for it too: its truth reader must not miss the first
+    # samples (a VOLATILE reader gets only what is written after both sides matched).
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--wait-readers", "3")
     ok(acq, acq.wait_exit(120))
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
     n_est = sum(1 for l in loc.lines if "event=target_estimate " in l)
