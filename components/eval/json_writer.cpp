@@ -2,98 +2,79 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 
 namespace magtensor {
+using nlohmann::ordered_json;
 
-std::string jsonEscape(const std::string& s) {
-  std::string out;
-  for (const unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
+ordered_json* JsonWriter::add(ordered_json v) {
+  if (open_.empty()) {
+    root_ = std::move(v);
+    return &root_;
   }
-  return out;
+  ordered_json& c = *open_.back();
+  if (c.is_object()) {
+    if (!have_key_) throw std::logic_error("JsonWriter: value in an object without a key");
+    have_key_ = false;
+    c[key_] = std::move(v);
+    return &c[key_];
+  }
+  c.push_back(std::move(v));
+  return &c.back();
 }
 
-void JsonWriter::separate() {
-  if (after_key_) {
-    after_key_ = false;
-    return;
-  }
-  if (!first_.empty()) {
-    if (!first_.back()) out_ << ',';
-    first_.back() = false;
-  }
+void JsonWriter::close() {
+  if (open_.empty()) throw std::logic_error("JsonWriter: close without an open container");
+  open_.pop_back();
+  // The document is complete; invalid UTF-8 (never expected) is replaced rather than thrown.
+  if (open_.empty()) out_ << root_.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
 }
 
 JsonWriter& JsonWriter::beginObject() {
-  separate();
-  out_ << '{';
-  first_.push_back(true);
+  open_.push_back(add(ordered_json::object()));
   return *this;
 }
 JsonWriter& JsonWriter::endObject() {
-  out_ << '}';
-  first_.pop_back();
+  close();
   return *this;
 }
 JsonWriter& JsonWriter::beginArray() {
-  separate();
-  out_ << '[';
-  first_.push_back(true);
+  open_.push_back(add(ordered_json::array()));
   return *this;
 }
 JsonWriter& JsonWriter::endArray() {
-  out_ << ']';
-  first_.pop_back();
+  close();
   return *this;
 }
 JsonWriter& JsonWriter::key(const std::string& k) {
-  separate();
-  out_ << '"' << jsonEscape(k) << "\":";
-  after_key_ = true;
+  key_ = k;
+  have_key_ = true;
   return *this;
 }
 JsonWriter& JsonWriter::value(const std::string& v) {
-  separate();
-  out_ << '"' << jsonEscape(v) << '"';
+  add(v);
   return *this;
 }
 JsonWriter& JsonWriter::value(double v) {
-  separate();
-  if (!std::isfinite(v)) {
-    out_ << "null";
-  } else {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    out_ << buf;
-  }
+  if (!std::isfinite(v)) return null();
+  // The report's precision (9 significant digits): the printed number is the shortest text of
+  // the rounded double, the same value the former hand-written output had.
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  add(std::strtod(buf, nullptr));
   return *this;
 }
 JsonWriter& JsonWriter::value(long long v) {
-  separate();
-  out_ << v;
+  add(v);
   return *this;
 }
 JsonWriter& JsonWriter::value(bool v) {
-  separate();
-  out_ << (v ? "true" : "false");
+  add(v);
   return *this;
 }
 JsonWriter& JsonWriter::null() {
-  separate();
-  out_ << "null";
+  add(nullptr);
   return *this;
 }
 

@@ -1,8 +1,13 @@
 #pragma once
-// Minimal streaming JSON writer: enough for the evaluator's report, no dependency.
+// Streaming-style JSON writer for the evaluator's report, built on nlohmann-json: the calls
+// build an ordered nlohmann::json document (keys in the order written), which is printed
+// when the outermost object or array is closed. Doubles keep the report's 9 significant
+// digits; non-finite numbers become null.
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace magtensor {
 
@@ -29,12 +34,13 @@ class JsonWriter {
   }
 
  private:
-  void separate();
+  nlohmann::ordered_json* add(nlohmann::ordered_json v);  // into the open container
+  void close();
   std::ostream& out_;
-  std::vector<bool> first_;  // per open container: no element written yet
-  bool after_key_ = false;
+  nlohmann::ordered_json root_;
+  std::vector<nlohmann::ordered_json*> open_;  // containers being written
+  std::string key_;
+  bool have_key_ = false;
 };
-
-std::string jsonEscape(const std::string& s);
 
 }  // namespace magtensor
