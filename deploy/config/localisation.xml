@@ -27,7 +27,7 @@
          the last window_m metres of track, at least min_samples, at most max_samples (more are
          thinned evenly); noise_nT: sensor noise for the covariance and the residual check (0:
          from the residuals). -->
-    <refinement enabled="true" solver="eigen-lm" window_m="16" min_samples="10" max_samples="100"
+    <refinement enabled="true" solver="eigen-lm" window_m="16" min_samples="10" max_samples="64"
                 noise_nT="0.05" max_range_m="150"/>
   </localisation>
 </magtensor_component>

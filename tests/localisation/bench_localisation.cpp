@@ -2,9 +2,11 @@
 // Goal (issue 12): ≤ 1 ms per refined estimate at 10 Hz and 100 Hz, and a per-sample estimate
 // at 100 Hz in real time on one core (≤ 10 ms CPU per sample, all included).
 //
-//   BM_Refinement/<solver>/<rate Hz>/<window samples>: one refinement of a window along the
-//     reference pass (0.8 m per sample at 10 Hz, 0.08 m at 100 Hz), cold start from the closed
-//     form. 20 samples at 100 Hz is the issue-5 window (1.6 m of track); 16 m is the new one.
+//   BM_Refinement/<solver>/<rate Hz>/<samples>/<cm>: one refinement of a window of <samples>
+//     samples <cm> apart along the reference pass, cold start from the closed form. 10 Hz:
+//     20 samples 80 cm apart (16 m, the issue-5 and the new window alike); 100 Hz: 20 samples
+//     8 cm apart is the issue-5 window (1.5 m of track), 64 samples 25 cm apart the new one
+//     (16 m thinned to max_window_samples), 200 samples 8 cm apart the same 16 m unthinned.
 //   BM_LocaliserPerSample/<solver>/<rate Hz>: Localiser::process on every sample of the pass
 //     within 60 m of the target (closed form, window upkeep, warm-started refinement).
 // Counters: iterations and residual evaluations per solve, converged fraction.
@@ -50,10 +52,12 @@ void BM_Refinement(benchmark::State& state) {
   const auto solver = kSolvers[state.range(0)];
   const double rate = static_cast<double>(state.range(1));
   const auto n = static_cast<std::size_t>(state.range(2));
+  const double spacing = 0.01 * static_cast<double>(state.range(3));
   state.SetLabel(toString(solver));
   const Tetrahedron g = test::rightAngle();
+  (void)rate;  // in the name only: the spacing says where the samples are
   // Newest sample 8 m before closest approach, as in the middle of the pass.
-  const auto w = track(n, 8.0 / rate, -8.0);
+  const auto w = track(n, spacing, -8.0);
   const auto cf = closedFormEstimate(w.back(), g, kEarth);
   if (!cf) {
     state.SkipWithError(cf.reason().c_str());
@@ -76,10 +80,11 @@ void BM_Refinement(benchmark::State& state) {
   state.counters["converged"] = converged / solves;
 }
 BENCHMARK(BM_Refinement)
-    ->ArgNames({"solver", "Hz", "samples"})
-    ->Args({0, 10, 20})->Args({1, 10, 20})->Args({2, 10, 20})->Args({3, 10, 20})
-    ->Args({0, 100, 20})->Args({2, 100, 20})
-    ->Args({0, 100, 200})->Args({1, 100, 200})->Args({2, 100, 200})->Args({3, 100, 200})
+    ->ArgNames({"solver", "Hz", "samples", "cm"})
+    ->Args({0, 10, 20, 80})->Args({1, 10, 20, 80})->Args({2, 10, 20, 80})->Args({3, 10, 20, 80})
+    ->Args({0, 100, 20, 8})->Args({1, 100, 20, 8})->Args({2, 100, 20, 8})
+    ->Args({0, 100, 64, 25})->Args({1, 100, 64, 25})->Args({2, 100, 64, 25})->Args({3, 100, 64, 25})
+    ->Args({0, 100, 200, 8})->Args({1, 100, 200, 8})
     ->Unit(benchmark::kMillisecond);
 
 void BM_LocaliserPerSample(benchmark::State& state) {

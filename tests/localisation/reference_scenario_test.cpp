@@ -207,3 +207,35 @@ TEST(ReferenceScenario, StreamingLocaliserLearnsTheBackgroundFromTheManoeuvre) {
 
 }  // namespace
 }  // namespace magtensor
+
+namespace magtensor {
+namespace {
+
+// Issue 12: every refinement solver reaches the same accuracy on the reference pass (the
+// comparison in common/localisation/README.md).
+class EverySolver : public ::testing::TestWithParam<RefinementSolver> {};
+
+TEST_P(EverySolver, MeetsTheReferenceAccuracy) {
+  LocalisationEvaluationOptions opt;
+  opt.localiser.refinement.solver = GetParam();
+  const LocalisationEvaluation ev = evaluateLocalisation(
+      reference().samples, reference().simulator.geometry(), exactSensorLevel(), opt);
+  print((std::string(toString(GetParam())) + " refined").c_str(), ev.refined);
+  std::printf("%s: %zu of %zu refinements converged, median %.1f iterations\n", toString(GetParam()),
+              ev.refinements_converged, ev.refinements, ev.refinement_iterations_median);
+  EXPECT_EQ(ev.refined.samples, ev.refined.candidates);
+  EXPECT_LE(ev.refined.position_error_median_percent, 0.03);
+  EXPECT_EQ(ev.refinements_converged, ev.refinements);
+}
+INSTANTIATE_TEST_SUITE_P(ReferenceScenario, EverySolver,
+                         ::testing::Values(RefinementSolver::EigenLevenbergMarquardt,
+                                           RefinementSolver::Ceres, RefinementSolver::Ipopt),
+                         [](const auto& info) {
+                           std::string n = toString(info.param);
+                           for (auto& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace magtensor

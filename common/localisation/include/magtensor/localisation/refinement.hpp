@@ -45,7 +45,7 @@ struct RefinementOptions {
   // few decimetres is the ill-conditioned problem of issue 5's 100 Hz runs).
   double min_window_m = 8.0;
   std::size_t min_window_samples = 10;
-  std::size_t max_window_samples = 100;
+  std::size_t max_window_samples = 64;
   double noise_nT = 0.0;           // configured σ per axis; 0: estimate σ from the residuals
   double max_residual_ratio = 3.0;  // σ̂ / noise_nT above this: residual-inconsistent
   double max_condition = 1e12;     // of the scaled JᵀJ

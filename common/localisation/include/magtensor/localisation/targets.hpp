@@ -40,7 +40,7 @@ struct TargetSeparationOptions {
   std::size_t max_fit_samples = 400;
   double noise_nT = 0.0;             // sensor σ; 0: the background's quiet-sample spread
   double max_residual_ratio = 3.0;   // residual RMS / noise above this …
-  double max_residual_fraction = 0.02;  // … and above this fraction of the field: overlapping
+  double max_residual_fraction = 0.01;  // … and above this fraction of the field: overlapping
   double min_agreeing = 0.5;         // of the fit's samples, the fraction in the cluster
   RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
 };
