@@ -140,7 +140,7 @@ int run(int argc_in, char** argv_in) {
     ++sent;
     if (tty && steady_clock::now() - last_progress > milliseconds(200)) {
       last_progress = steady_clock::now();
-      std::fprintf(stderr, "\rreplay %zu/%zu (%.0f %%)", sent, rec.samples.size(), 100.0 * sent / rec.samples.size());
+      std::fprintf(stderr, "\rreplay %zu/%zu (%zu %%)", sent, rec.samples.size(), 100 * sent / rec.samples.size());
     }
   }
   if (tty) std::fprintf(stderr, "\rreplay %zu/%zu (100 %%)\n", sent, rec.samples.size());

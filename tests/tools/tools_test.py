@@ -14,6 +14,7 @@ usage: tools_test.py CASE --bin DIR --source DIR --domain N --work DIR
 import argparse
 import json
 import os
+import shlex
 import sys
 import time
 
@@ -76,7 +77,11 @@ def case_errors(s):
         ("record-bad-topic", ["magtensor-record", "--out", os.path.join(s.o.work, "r"), "--topics", "tensor,bogus"], 2,
          r"--topics: unknown topic 'bogus'"),
         ("replay-missing", ["magtensor-replay", os.path.join(s.o.work, "nowhere")], 2, r"nowhere' is not a directory"),
+        ("record-unwritable", ["magtensor-record", "--out", os.path.join(s.o.work, "a-file", "rec")], 1,
+         r"cannot create recording directory '.*a-file/rec'"),
     ]
+    with open(os.path.join(s.o.work, "a-file"), "w") as f:
+        f.write("not a directory\n")
     bad_header = os.path.join(s.o.work, "bad-header")
     os.makedirs(bad_header, exist_ok=True)
     with open(os.path.join(bad_header, "tensor.jsonl"), "w") as f:
@@ -92,7 +97,7 @@ def case_errors(s):
         p, rc = s.run(name, args + ["--domain", str(s.o.domain)])
         check(rc == want_rc, f"{name}: exit {rc}, expected {want_rc}; log: {p.log_path}")
         p.wait_log(pattern, 5)
-    print(f"--help of 3 tools; {len(cases)} bad inputs refused with a message and exit code 2")
+    print(f"--help of 4 tools; {len(cases)} bad inputs refused with a message and a non-zero exit code")
 
 
 def case_echo(s):
@@ -165,7 +170,7 @@ def case_record_replay(s):
     span_s = (raws[-1]["t_ns"] - raws[0]["t_ns"]) / 1e9
 
     # Replay 1: as fast as acknowledged into a fresh compensator.
-    def replay(name, *opts, recording=rec_dir, expect_rc=0, expect_tensors=650):
+    def replay(name, *opts, recording=rec_dir, expect_rc=0, expect_tensors=650, tty=False):
         comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 30)
         out = os.path.join(s.o.work, name)
@@ -173,8 +178,13 @@ def case_record_replay(s):
                     "--until", f"tensor={expect_tensors}", "--timeout-ms", "120000")
         r.wait_log(r"event=matched topic=tensor writers=1", 30)
         t0 = time.monotonic()
-        rp = s.start(f"replay-{name}", "magtensor-replay", "replay.xml", recording, "--topics", "raw_sample,navigation",
-                     "--wait-readers", "raw_sample=1", *opts)
+        args = [os.path.join(s.o.bin, "magtensor-replay"), recording, "--config", os.path.join(s.cfg, "replay.xml"),
+                "--domain", str(s.o.domain), "--participant-profile", "magtensor_participant_loopback",
+                "--topics", "raw_sample,navigation", "--wait-readers", "raw_sample=1", *opts]
+        if tty:  # on a terminal (a pseudo-terminal from script(1)) replay shows its progress
+            args = ["script", "-qec", " ".join(shlex.quote(a) for a in args), "/dev/null"]
+        rp = Proc(f"replay-{name}", args, s.o.work)
+        s.procs.append(rp)
         rc = rp.wait_exit(180)
         elapsed = time.monotonic() - t0
         check(rc == expect_rc, f"replay {name} exited {rc}, expected {expect_rc}; log {rp.log_path}")
@@ -182,7 +192,8 @@ def case_record_replay(s):
         ok(comp, comp.stop())
         return rp, strip(read_jsonl(os.path.join(out, "tensor.jsonl"))[1]), elapsed
 
-    _, fast, _ = replay("fast", "--rate", "0")
+    rp, fast, _ = replay("fast", "--rate", "0", tty=True)
+    check("replay 1300/1300 (100 %)" in rp.stdout, f"no progress on the terminal: {rp.stdout[-300:]!r}")
     check(fast == original, f"replayed tensors differ: {sum(1 for k in original if fast.get(k) != original[k])} of 650")
     # Replay 2: at a quarter of the recorded rate it takes about 4x the recorded span.
     _, slow, elapsed = replay("quarter", "--rate", "0.25")
