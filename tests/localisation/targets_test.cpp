@@ -49,6 +49,8 @@ TEST(MultiTargetSurvey, EveryStandaloneTargetIsFoundWithinOnePercentOfRange) {
     SCOPED_TRACE("true target " + std::to_string(k + 1));
     EXPECT_TRUE(f.found);
     EXPECT_LE(f.entry_error_percent, 1.0);
+    // With the other entries' fields subtracted (refineJointly) far better than that.
+    EXPECT_LE(f.entry_error_percent, 0.1);
     EXPECT_LE(f.refined.position_error_median_percent, 0.2);
     ASSERT_GE(f.entry, 1u);
     const SurveyTarget& t = r.ev.targets[f.entry - 1];

@@ -143,6 +143,7 @@ LocalisationEvaluation evaluateLocalisation(const std::vector<SimulatedSample>& 
     }
   }
   keep(separator.finish());
+  ev.targets = separator.refineJointly(std::move(ev.targets));
   ev.refinement_iterations_median = quantile(iterations, 0.5);
   ev.closed_form = figures(closed, candidates);
   ev.refined = figures(refined, candidates);

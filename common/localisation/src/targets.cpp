@@ -163,6 +163,7 @@ std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
       if (others > 1) why << " (and " << others - 1 << " more)";
       targets[a].overlapping = true;
       targets[a].quality = targets[a].quality == "good" ? why.str() : targets[a].quality + "; " + why.str();
+      records_[targets[a].id].cross = why.str();
     }
   }
   return targets;
@@ -212,17 +213,33 @@ SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& clust
   }
   t.fit_samples = window.size();
   const Member* middle = cluster[cluster.size() / 2];
-  const auto fit = refiner_.refine(window, geometry_, {closest->estimate, middle->estimate});
+  FitRecord& rec = records_[t.id];
+  rec.unresolved = unresolved ? unresolved : "";
+  rec.near = n;
+  rec.theta = closest->estimate;
+  assess(t, window, {closest->estimate, middle->estimate}, rec);
+  rec.window = std::move(window);
+  return t;
+}
+
+void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation>& window,
+                             const std::vector<FitVector>& starts, FitRecord& rec) {
+  const char* unresolved = rec.unresolved.empty() ? nullptr : rec.unresolved.c_str();
+  const std::size_t n = rec.near;
+  t.quality.clear();
+  t.overlapping = false;
+  const auto fit = refiner_.refine(window, geometry_, starts);
   t.noise_nT = options_.noise_nT > 0.0 ? options_.noise_nT : noise_nT_;
   if (!fit) {
-    t.dipole = fitDipole(closest->estimate);
-    t.closest_range_m = closest->range_m;
+    const FitVector& closest_estimate = starts.front();
+    t.dipole = fitDipole(closest_estimate);
     t.quality = "final fit refused: " + fit.reason();
     t.overlapping = unresolved != nullptr;
     if (unresolved) t.quality = std::string(unresolved) + "; " + t.quality;
-    return t;
+    return;
   }
   const RefinedEstimate& e = *fit;
+  rec.theta = packFit(e.dipole, e.background_world);
   t.dipole = e.dipole;
   t.covariance = e.covariance;
   t.position_sigma_m = e.position_sigma_m;
@@ -262,12 +279,36 @@ SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& clust
     t.overlapping = true;
   }
   if (unresolved) t.overlapping = true;
+  if (!rec.cross.empty()) {
+    problems.push_back(rec.cross);
+    t.overlapping = true;
+  }
   if (problems.empty()) {
     t.quality = "good";
   } else {
     for (std::size_t i = 0; i < problems.size(); ++i) t.quality += (i ? "; " : "") + problems[i];
   }
-  return t;
+}
+
+std::vector<SurveyTarget> TargetSeparator::refineJointly(std::vector<SurveyTarget> targets, int passes) {
+  for (int pass = 0; pass < passes; ++pass) {
+    const std::vector<SurveyTarget> previous = targets;
+    for (auto& t : targets) {
+      const auto rec = records_.find(t.id);
+      if (rec == records_.end() || rec->second.window.empty()) continue;
+      std::vector<ArrayObservation> window = rec->second.window;
+      for (auto& obs : window)
+        for (int s = 0; s < kSensorCount; ++s) {
+          const Vec3 p = obs.pose.toWorld(geometry_.positions()[s]);
+          Vec3 others = Vec3::Zero();
+          for (const auto& u : previous)
+            if (u.id != t.id) others += dipoleField(u.dipole, p);
+          obs.fields_body[s] -= obs.pose.vectorToBody(others);
+        }
+      assess(t, window, {rec->second.theta}, rec->second);
+    }
+  }
+  return targets;
 }
 
 }  // namespace magtensor

@@ -23,6 +23,7 @@
 // entry covers the whole anomaly).
 // A flagged target is never "confident": its position is the best single-dipole guess only.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,11 @@ class TargetSeparator {
   // End of the survey: the targets of the anomaly still open.
   std::vector<SurveyTarget> finish();
 
+  // Offline, after finish(): each target refitted on its samples with the fields of all the
+  // other listed targets subtracted (`passes` times), so that neighbours' far fields no longer
+  // bias it; the quality checks are redone on the new fit.
+  std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2);
+
   // Noise for the overlap test when options.noise_nT is 0 (e.g. the background's spread).
   void setNoise(double noise_nT) { noise_nT_ = noise_nT; }
 
@@ -92,7 +98,16 @@ class TargetSeparator {
     double range_m;
     double track_m;
   };
+  struct FitRecord {  // what a target's final fit used, for refineJointly()
+    std::vector<ArrayObservation> window;
+    FitVector theta = FitVector::Zero();
+    std::string unresolved;  // reason when the anomaly had no stable cluster
+    std::string cross;       // another target of its anomaly contributing (closeAnomaly)
+    std::size_t near = 0;    // samples near it (before thinning)
+  };
   std::vector<SurveyTarget> closeAnomaly();
+  void assess(SurveyTarget& t, const std::vector<ArrayObservation>& window,
+              const std::vector<FitVector>& starts, FitRecord& record);
   SurveyTarget fitCluster(const std::vector<const Member*>& cluster,
                           const std::vector<Member>& anomaly, const char* unresolved);
 
@@ -103,6 +118,7 @@ class TargetSeparator {
   std::vector<Member> anomaly_;
   double last_estimate_track_m_ = 0.0;
   std::uint32_t next_id_ = 1;
+  std::map<std::uint32_t, FitRecord> records_;
 };
 
 }  // namespace magtensor
