@@ -3,6 +3,6 @@ magtensor_add_gtest(magtensor-test-core
   LIBS magtensor_core
   LABELS core)
 magtensor_add_gtest(magtensor-test-simulator
-  SOURCES simulator_test.cpp
+  SOURCES simulator_test.cpp vehicle_simulator_test.cpp
   LIBS magtensor_scenario
   LABELS core)

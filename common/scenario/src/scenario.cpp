@@ -1,5 +1,7 @@
 #include "magtensor/scenario/scenario.hpp"
 
+#include <cmath>
+
 #include <stdexcept>
 
 namespace magtensor {
@@ -39,6 +41,29 @@ std::size_t Scenario::globalIndex(const std::string& segment_name, std::size_t i
     offset += s.samples;
   }
   throw std::out_of_range("scenario '" + name + "': no segment named '" + segment_name + "'");
+}
+
+Quat ContinuousManoeuvre::attitudeAt(double t) const {
+  constexpr double kTwoPi = 6.283185307179586;
+  return attitudeFromEuler(heading_centre + heading_amplitude * std::sin(kTwoPi * t / heading_period),
+                           pitch_amplitude * std::sin(kTwoPi * t / pitch_period),
+                           roll_amplitude * std::sin(kTwoPi * t / roll_period));
+}
+
+Vec3 Vehicle::field(const Vec3& x, const std::vector<Vec3>& ambient,
+                    const std::vector<Vec3>& rate) const {
+  Vec3 b = Vec3::Zero();
+  for (std::size_t k = 0; k < sources.size(); ++k)
+    b += dipoleField(Dipole{sources[k].position, sources[k].moment(ambient[k], rate[k])}, x);
+  return b;
+}
+
+Mat3 Vehicle::gradient(const Vec3& x, const std::vector<Vec3>& ambient,
+                       const std::vector<Vec3>& rate) const {
+  Mat3 g = Mat3::Zero();
+  for (std::size_t k = 0; k < sources.size(); ++k)
+    g += dipoleGradient(Dipole{sources[k].position, sources[k].moment(ambient[k], rate[k])}, x);
+  return g;
 }
 
 std::size_t Scenario::totalSamples() const {

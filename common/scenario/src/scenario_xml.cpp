@@ -48,6 +48,9 @@ const UnitKind kField{"magnetic field", {{"nT", 1.0}}};
 const UnitKind kMoment{"magnetic moment", {{"A*m^2", 1.0}}};
 const UnitKind kRate{"sample rate", {{"Hz", 1.0}}};
 const UnitKind kNone{"dimensionless", {}};
+const UnitKind kTime{"time", {{"s", 1.0}}};
+const UnitKind kSusceptibility{"induced-moment coefficient", {{"A*m^2/nT", 1.0}}};
+const UnitKind kEddyCoefficient{"eddy-moment coefficient", {{"A*m^2*s/nT", 1.0}}};
 
 std::string joinUnits(const UnitKind& k) {
   std::string s;
@@ -236,6 +239,7 @@ class Reader {
   void readErrorRanges(const Node& scenario, Scenario& s);
   void checkSensorsWithinRanges(const Scenario& s) const;
   void readEnvironment(const Node& scenario, Scenario& s);
+  void readVehicle(const Node& scenario, Scenario& s);
   void readTrajectory(const Node& scenario, Scenario& s);
   void readEvaluation(const Node& scenario, Scenario& s);
   SampleRange readRange(const Node& n, const Scenario& s) const;
@@ -268,8 +272,8 @@ Scenario Reader::read(const std::string& text) {
 
   const Node sc{root, "scenario"};
   checkAttributes(sc, {"name", "array_id"});
-  checkChildren(sc, {"array", "error_ranges", "environment", "noise", "seed", "sample_rate",
-                     "trajectory", "evaluation"});
+  checkChildren(sc, {"array", "error_ranges", "environment", "vehicle", "noise", "seed",
+                     "sample_rate", "trajectory", "evaluation"});
 
   Scenario s;
   s.source = file_;
@@ -280,6 +284,7 @@ Scenario Reader::read(const std::string& text) {
   readErrorRanges(sc, s);
   checkSensorsWithinRanges(s);
   readEnvironment(sc, s);
+  readVehicle(sc, s);
 
   const Node noise = child(sc, "noise");
   s.noise_nT = quantity(noise, kField, 1)[0];
@@ -423,11 +428,47 @@ void Reader::readEnvironment(const Node& sc, Scenario& s) {
   }
 }
 
+// §10: body-fixed sources; each must sit off the array (a point dipole's field diverges at it).
+void Reader::readVehicle(const Node& sc, Scenario& s) {
+  const XMLElement* ve = sc.e->FirstChildElement("vehicle");
+  if (!ve) return;
+  const Node v{ve, sc.path + "/vehicle"};
+  checkAttributes(v, {});
+  checkChildren(v, {"source"}, {"source"});
+  Vehicle vehicle;
+  int k = 0;
+  for (const XMLElement* e = ve->FirstChildElement("source"); e; e = e->NextSiblingElement("source")) {
+    const Node n{e, v.path + "/source[" + std::to_string(++k) + "]"};
+    checkAttributes(n, {});
+    checkChildren(n, {"position", "permanent", "induced", "eddy"});
+    VehicleSource src;
+    src.position = vec3(n, "position", kLength);
+    src.permanent = vec3(n, "permanent", kMoment);
+    auto matrix = [&](const char* name, const UnitKind& kind) {
+      const auto m = quantity(child(n, name), kind, 9);
+      Mat3 r;
+      for (int j = 0; j < 9; ++j) r(j / 3, j % 3) = m[static_cast<std::size_t>(j)];
+      return r;
+    };
+    src.induced = matrix("induced", kSusceptibility);
+    src.eddy = matrix("eddy", kEddyCoefficient);
+    for (int i = 0; i < kSensorCount; ++i) {
+      const double d = (s.sensors[i].position - src.position).norm();
+      if (d < 0.1)
+        fail(child(n, "position"), "source is " + fmt(d) + " m from sensor " + std::to_string(i + 1) +
+                                       " (a point source must be at least 0.1 m off the array)");
+    }
+    vehicle.sources.push_back(src);
+  }
+  if (vehicle.sources.empty()) fail(v, "at least 1 <source> element required, got 0");
+  s.vehicle = std::move(vehicle);
+}
+
 void Reader::readTrajectory(const Node& sc, Scenario& s) {
   const Node traj = child(sc, "trajectory");
   checkAttributes(traj, {});
   const std::vector<std::string> kinds = {"straight_pass", "uniform_field_manoeuvre",
-                                          "waypoints"};
+                                          "waypoints", "continuous_manoeuvre"};
   checkChildren(traj, kinds, kinds);
   std::map<std::string, int> name_lines;
   for (const XMLElement* e = traj.e->FirstChildElement(); e; e = e->NextSiblingElement()) {
@@ -449,7 +490,7 @@ void Reader::readTrajectory(const Node& sc, Scenario& s) {
       fail(n, "unknown phase '" + phase +
                   "' (accepted: calibration_manoeuvre, target_window, survey)");
 
-    const std::size_t min_samples = kind == "uniform_field_manoeuvre" ? 1 : 2;
+    const std::size_t min_samples = kind == "uniform_field_manoeuvre" ? 1 : 2;  // continuous: 2
     if (seg.samples < min_samples)
       fail(n, "samples must be at least " + std::to_string(min_samples) + ", got " +
                   std::to_string(seg.samples));
@@ -480,6 +521,35 @@ void Reader::readTrajectory(const Node& sc, Scenario& s) {
       range("pitch_range", m.pitch_min, m.pitch_max, 90.0);
       range("roll_range", m.roll_min, m.roll_max, 180.0);
       seg.path = m;
+    } else if (kind == "continuous_manoeuvre") {
+      checkChildren(n, {"centre", "heading", "heading_period", "pitch_amplitude", "pitch_period",
+                        "roll_amplitude", "roll_period"});
+      ContinuousManoeuvre m;
+      m.centre = vec3(n, "centre", kLength);
+      const Node h = child(n, "heading");
+      const auto hv = quantity(h, kAngle, 2);
+      m.heading_centre = hv[0];
+      m.heading_amplitude = hv[1];
+      if (m.heading_amplitude < 0) fail(h, "amplitude must not be negative, got " + fmt(hv[1] / kDeg) + " deg");
+      auto amplitude = [&](const char* name, double limit_deg) {
+        const Node a = child(n, name);
+        const double v = quantity(a, kAngle, 1)[0];
+        if (v < 0 || v > limit_deg * kDeg + 1e-12)
+          fail(a, "amplitude " + fmt(v / kDeg) + " deg is outside [0, " + fmt(limit_deg) + "] deg");
+        return v;
+      };
+      auto period = [&](const char* name) {
+        const Node p = child(n, name);
+        const double v = quantity(p, kTime, 1)[0];
+        if (!(v > 0)) fail(p, "period must be positive, got " + fmt(v) + " s");
+        return v;
+      };
+      m.heading_period = period("heading_period");
+      m.pitch_amplitude = amplitude("pitch_amplitude", 90.0);
+      m.pitch_period = period("pitch_period");
+      m.roll_amplitude = amplitude("roll_amplitude", 180.0);
+      m.roll_period = period("roll_period");
+      seg.path = m;
     } else {
       checkChildren(n, {"waypoint"}, {"waypoint"});
       WaypointPath w;
@@ -505,8 +575,8 @@ void Reader::readTrajectory(const Node& sc, Scenario& s) {
     s.segments.push_back(std::move(seg));
   }
   if (s.segments.empty())
-    fail(traj, "no segments (expected <straight_pass>, <uniform_field_manoeuvre> or "
-               "<waypoints>)");
+    fail(traj, "no segments (expected <straight_pass>, <uniform_field_manoeuvre>, "
+               "<continuous_manoeuvre> or <waypoints>)");
 }
 
 const Segment& Reader::segmentNamed(const Node& n, const Scenario& s,

@@ -28,6 +28,34 @@ double Random::normal() {
   return radius * std::cos(angle);
 }
 
+namespace {
+
+// Ambient field at each source (body frame) for a pose.
+std::vector<Vec3> ambientAtSources(const Vehicle& v, const MagneticEnvironment& env, const Pose& pose) {
+  std::vector<Vec3> out;
+  for (const auto& s : v.sources) out.push_back(pose.vectorToBody(env.field(pose.toWorld(s.position))));
+  return out;
+}
+
+// d/dt of each source's body-frame ambient field at sample k: central difference over ±1e-3
+// sample of the continuous pose (truncation ~1e-9 relative on the shipped trajectories); zero
+// where attitudes are held (random uniform-field manoeuvre).
+std::vector<Vec3> ambientRates(const Vehicle& v, const MagneticEnvironment& env, const Segment& seg,
+                               std::size_t k, double rate) {
+  constexpr double kStep = 1e-3;  // samples
+  const double u = static_cast<double>(k);
+  const auto a = poseAt(seg, u - kStep, rate);
+  const auto b = poseAt(seg, u + kStep, rate);
+  std::vector<Vec3> out(v.sources.size(), Vec3::Zero());
+  if (!a || !b) return out;
+  const auto fa = ambientAtSources(v, env, *a);
+  const auto fb = ambientAtSources(v, env, *b);
+  for (std::size_t s = 0; s < out.size(); ++s) out[s] = (fb[s] - fa[s]) * (rate / (2.0 * kStep));
+  return out;
+}
+
+}  // namespace
+
 Simulator::Simulator(const Scenario& scenario)
     : scenario_(scenario), geometry_(scenario.nominalPositions()) {
   for (int i = 0; i < kSensorCount; ++i)
@@ -54,7 +82,7 @@ std::vector<SimulatedSample> Simulator::run() const {
 
   for (std::size_t s = 0; s < sc.segments.size(); ++s) {
     const Segment& seg = sc.segments[s];
-    const std::vector<Pose> poses = segmentPoses(seg, rng);
+    const std::vector<Pose> poses = segmentPoses(seg, rng, sc.sample_rate_hz);
     for (std::size_t k = 0; k < poses.size(); ++k) {
       const std::size_t index = out.size();
       SimulatedSample sim;
@@ -69,12 +97,20 @@ std::vector<SimulatedSample> Simulator::run() const {
       raw.pose = poses[k];
 
       SampleTruth& truth = sim.truth;
+      if (sc.vehicle) {  // §10: the sources respond to their ambient field and its rate
+        truth.source_ambient = ambientAtSources(*sc.vehicle, sc.environment, raw.pose);
+        truth.source_rates = ambientRates(*sc.vehicle, sc.environment, seg, k, sc.sample_rate_hz);
+        for (int i = 0; i < kSensorCount; ++i)
+          truth.vehicle_fields[i] = sc.vehicle->field(actual[i], truth.source_ambient, truth.source_rates);
+      }
       for (int i = 0; i < kSensorCount; ++i) {
         const Vec3 world_field = sc.environment.field(raw.pose.toWorld(actual[i]));
         truth.fields[i] = raw.pose.vectorToBody(world_field);
         Vec3 noise;
         for (int c = 0; c < 3; ++c) noise[c] = sc.noise_nT * rng.normal();
-        raw.raw[i] = responses_[i].measure(truth.fields[i]) + noise;  // §3
+        // §3 on the total field; truth.fields (and G_ideal) stay those without the vehicle.
+        raw.raw[i] = responses_[i].measure(sc.vehicle ? Vec3(truth.fields[i] + truth.vehicle_fields[i])
+                                                      : truth.fields[i]) + noise;
       }
       truth.gradient_ideal = geometry_.gradient(truth.fields);  // §2: true fields, nominal A
       truth.centroid_world = raw.pose.toWorld(centroid);

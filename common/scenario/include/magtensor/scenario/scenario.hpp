@@ -56,12 +56,23 @@ struct Waypoint {
 struct WaypointPath {  // piecewise-linear positions, slerped attitudes, samples spread by arc length
   std::vector<Waypoint> waypoints;
 };
+// Continuous manoeuvre about a fixed point (METHOD §10): at t = k / sample rate
+//   heading = heading_centre + heading_amplitude · sin(2π t / heading_period)
+//   pitch = pitch_amplitude · sin(2π t / pitch_period),  roll = roll_amplitude · sin(2π t / roll_period)
+// so the attitude has rates (peak heading rate 2π·amplitude/period), which the eddy terms need.
+struct ContinuousManoeuvre {
+  Vec3 centre = Vec3::Zero();
+  double heading_centre = 0.0, heading_amplitude = 0.0, heading_period = 1.0;  // rad, rad, s
+  double pitch_amplitude = 0.0, pitch_period = 1.0;                            // rad, s
+  double roll_amplitude = 0.0, roll_period = 1.0;                              // rad, s
+  Quat attitudeAt(double t) const;
+};
 
 struct Segment {
   std::string name;
   Phase phase = Phase::Survey;
   std::size_t samples = 0;
-  std::variant<StraightPass, UniformFieldManoeuvre, WaypointPath> path;
+  std::variant<StraightPass, UniformFieldManoeuvre, WaypointPath, ContinuousManoeuvre> path;
 };
 
 // A run of samples inside one named segment.
@@ -78,6 +89,29 @@ struct EvaluationPlan {
   SampleRange score;                             // compensated and scored samples
 };
 
+// The vehicle's own field (METHOD §10): body-fixed point dipoles whose moment is
+//   m_s = permanent_s + induced_s · B_s + eddy_s · dB_s/dt
+// with B_s the ambient (Earth + targets) field at the source in the body frame (nT) and
+// dB_s/dt its rate of change in the body frame (nT/s).
+struct VehicleSource {
+  Vec3 position = Vec3::Zero();   // body frame (m)
+  Vec3 permanent = Vec3::Zero();  // A·m², body frame
+  Mat3 induced = Mat3::Zero();    // χ, A·m²/nT
+  Mat3 eddy = Mat3::Zero();       // ε, A·m²·s/nT
+  Vec3 moment(const Vec3& ambient_body, const Vec3& ambient_rate_body) const {
+    return permanent + induced * ambient_body + eddy * ambient_rate_body;
+  }
+};
+struct Vehicle {
+  std::vector<VehicleSource> sources;
+  // Field / gradient of all sources at a body-frame point (body frame), given each source's
+  // ambient field and its rate (one entry per source).
+  Vec3 field(const Vec3& body_point, const std::vector<Vec3>& ambient,
+             const std::vector<Vec3>& ambient_rate) const;
+  Mat3 gradient(const Vec3& body_point, const std::vector<Vec3>& ambient,
+                const std::vector<Vec3>& ambient_rate) const;
+};
+
 struct Scenario {
   std::string name;
   std::string source;  // file it was read from, for messages
@@ -90,6 +124,7 @@ struct Scenario {
   double sample_rate_hz = 0.0;
   std::vector<Segment> segments;
   EvaluationPlan evaluation;
+  std::optional<Vehicle> vehicle;  // absent: the sensors sit on a non-magnetic platform
 
   SensorVectors nominalPositions() const;
   // Global sample index of (segment, index within segment); throws if out of range.

@@ -38,6 +38,11 @@ struct SampleTruth {
   SensorVectors fields;                   // true field at each sensor's actual position, body frame
   Vec3 centroid_world = Vec3::Zero();
   std::vector<Dipole> targets;            // world frame
+  // §10 (zero / empty without a vehicle): the vehicle's field at each sensor, and each source's
+  // ambient field and its rate (body frame, nT and nT/s).
+  SensorVectors vehicle_fields{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  std::vector<Vec3> source_ambient;
+  std::vector<Vec3> source_rates;
 };
 
 struct SimulatedSample {
