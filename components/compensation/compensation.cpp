@@ -25,12 +25,17 @@ std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t 
                                               " in use"};
   bool finite = c.ef.E.allFinite() && c.ef.F.allFinite();
   for (const auto& s : c.sensors) finite = finite && s.M.allFinite() && s.offset.allFinite();
+  for (const auto& e : c.eddy) finite = finite && e.allFinite();
+  finite = finite && std::isfinite(c.eddy_sample_period_s);
   if (!finite) return Rejection{"calibration_not_finite", name + " has non-finite parameters"};
+  if (c.eddy_sample_period_s < 0.0 || (c.hasEddy() && c.kind != CalibrationKind::SensorLevel))
+    return Rejection{"calibration_bad_eddy", name + " has eddy terms with a negative sample period or on a "
+                                                    "calibration kind other than sensor_level"};
   current_ = c;
   return std::nullopt;
 }
 
-std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) const {
+std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) {
   const std::string name = "raw sample " + std::to_string(s.sequence) + " of array " + std::to_string(s.array_id);
   if (s.array_id != array_id_)
     return Rejection{"sample_other_array", name + ": this compensator serves array " + std::to_string(array_id_)};
@@ -45,9 +50,8 @@ std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) c
   r.raw_invariants = tensorInvariants(r.raw_gradient);
   if (current_) {
     r.compensated_valid = true;
-    r.compensated = compensatedTensor(*current_, geometry_, s.raw);
+    r.compensated = compensatedTensor(*current_, geometry_, s.raw, eddy_filter_, s.sequence, &r.calibrated_field);
     r.compensated_invariants = tensorInvariants(r.compensated);
-    r.calibrated_field = calibratedField(*current_, s.raw);
     r.calibration_version = current_->version;
     r.calibration_method = current_->method;
   } else {

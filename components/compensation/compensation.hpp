@@ -47,12 +47,15 @@ class Compensator {
   std::optional<Rejection> offer(const Calibration& c, std::uint32_t array_id);
   const std::optional<Calibration>& current() const { return current_; }
 
-  std::variant<TensorResult, Rejection> process(const RawSample& s) const;
+  // Not const: a calibration with eddy terms (METHOD §10) keeps the derivative filter's state
+  // across samples (restarted by a new calibration or a gap in the sequence numbers).
+  std::variant<TensorResult, Rejection> process(const RawSample& s);
 
  private:
   std::uint32_t array_id_;
   Tetrahedron geometry_;
   std::optional<Calibration> current_;
+  EddyFilter eddy_filter_;
 };
 
 }  // namespace magtensor

@@ -39,6 +39,9 @@ std::map<std::uint64_t, std::size_t> Recorder::versions() const {
 VerifyReport Recorder::verify(const Scenario& scenario, const std::vector<SimulatedSample>& samples) const {
   VerifyReport r;
   const Tetrahedron geometry(scenario.nominalPositions());
+  // §10: eddy terms need the stream; one filter per calibration version, fed in sequence order
+  // (tensors_ arrive in order; a missing sample restarts the filter as in the compensator).
+  std::map<std::uint64_t, EddyFilter> filters;
   for (const auto& t : tensors_) {
     if (t.sequence >= samples.size()) continue;
     const auto& raw = samples[t.sequence].sample.raw;
@@ -49,7 +52,7 @@ VerifyReport Recorder::verify(const Scenario& scenario, const std::vector<Simula
       ++r.unverifiable;
       continue;
     }
-    const Mat3 offline = compensatedTensor(it->second.calibration, geometry, raw);
+    const Mat3 offline = compensatedTensor(it->second.calibration, geometry, raw, filters[t.version], t.sequence);
     r.max_abs_diff_compensated = std::max(r.max_abs_diff_compensated, (t.compensated - offline).cwiseAbs().maxCoeff());
     ++r.checked;
   }

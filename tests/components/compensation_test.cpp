@@ -107,5 +107,53 @@ TEST(CompensatorTest, RefusesBadSamplesNamingThem) {
   EXPECT_EQ(std::get<Rejection>(other).reason, "sample_other_array");
 }
 
+// §10: with eddy terms the compensator keeps the derivative filter's state across samples and
+// gives exactly the offline streamed computation (core EddyFilter); a gap restarts the filter.
+TEST(CompensatorTest, EddyTermsAreAppliedStatefullyAsOffline) {
+  const Tetrahedron geo(rightAngle());
+  Calibration cal;
+  cal.method = "sensor-level-eddy";
+  cal.kind = CalibrationKind::SensorLevel;
+  cal.version = 3;
+  cal.eddy_sample_period_s = 0.1;
+  for (int i = 0; i < 4; ++i) {
+    cal.sensors[i].M = Mat3::Identity() * (1.0 + 0.01 * i);
+    cal.sensors[i].offset = Vec3(1.0 * i, -2.0, 0.5);
+    cal.eddy[i] = Mat3::Identity() * 1e-3 * (i + 1);
+  }
+  Compensator c(1, geo);
+  ASSERT_FALSE(c.offer(cal, 1).has_value());
+  EddyFilter offline;
+  auto turning = [](std::uint64_t k) {  // a field turning in the body frame, 0.05 rad a sample
+    RawSample s = sample(k);
+    for (int i = 0; i < 4; ++i) {
+      const double a = 0.05 * static_cast<double>(k);
+      s.raw[i] = Vec3(20000 * std::cos(a), 20000 * std::sin(a), 45000) + Vec3(3.0 * i, -1.0 * i, 2.0 * i);
+    }
+    return s;
+  };
+  const std::vector<std::uint64_t> sequence = {0, 1, 2, 3, 4, 5, 6, 9, 10, 11};  // gap after 6
+  for (std::uint64_t k : sequence) {
+    const RawSample s = turning(k);
+    const auto out = c.process(s);
+    ASSERT_TRUE(std::holds_alternative<TensorResult>(out));
+    const TensorResult& r = std::get<TensorResult>(out);
+    Vec3 field;
+    const Mat3 expected = compensatedTensor(cal, geo, s.raw, offline, k, &field);
+    EXPECT_EQ(r.compensated, expected) << k;
+    EXPECT_EQ(r.calibrated_field, field) << k;
+    // The eddy term is active once a rate exists: differs from the static correction.
+    Calibration no_eddy = cal;
+    no_eddy.eddy_sample_period_s = 0.0;
+    if (k == 0 || k == 9) EXPECT_LT((r.compensated - compensatedTensor(no_eddy, geo, s.raw)).norm(), 1e-9) << k;
+    else EXPECT_GT((r.compensated - compensatedTensor(no_eddy, geo, s.raw)).norm(), 1e-3) << k;
+  }
+  Calibration bad = cal;
+  bad.version = 4;
+  bad.eddy_sample_period_s = -0.1;
+  ASSERT_TRUE(c.offer(bad, 1).has_value());
+  EXPECT_EQ(c.offer(bad, 1)->reason, "calibration_bad_eddy");
+}
+
 }  // namespace
 }  // namespace magtensor

@@ -183,6 +183,9 @@ TEST(ConvertTest, CalibrationRoundTripIsExact) {
   c.iterations = 9;
   c.wall_ms = 12.5;
   c.version = 77;
+  for (int s = 0; s < kSensorCount; ++s)  // §10 eddy terms (appended fields)
+    for (int k = 0; k < 9; ++k) c.eddy[s](k / 3, k % 3) = 1e-4 * (s + 1) + 1e-6 * k;
+  c.eddy_sample_period_s = 0.1;
   const auto m = toMsg(c, 4, "identification-joint", 123);
   EXPECT_EQ(m.array_id(), 4u);
   EXPECT_EQ(m.e()[9 * 1 + 4], c.ef.E(1, 4)) << "row-major E";
@@ -197,6 +200,8 @@ TEST(ConvertTest, CalibrationRoundTripIsExact) {
     EXPECT_EQ(r.sensors[s].offset, c.sensors[s].offset);
   }
   EXPECT_EQ(r.undetermined, c.undetermined);
+  for (int s = 0; s < kSensorCount; ++s) EXPECT_EQ(r.eddy[s], c.eddy[s]) << "eddy " << s;
+  EXPECT_EQ(r.eddy_sample_period_s, 0.1);
   EXPECT_EQ(r.rank, 12);
   EXPECT_EQ(r.version, 77u);
   EXPECT_EQ(r.pinning, c.pinning);

@@ -147,6 +147,8 @@ msg::Calibration toMsg(const Calibration& c, std::uint32_t array_id, const std::
   m.solver_status(c.solver_status.substr(0, 511));
   m.iterations(c.iterations);
   m.wall_ms(c.wall_ms);
+  for (int i = 0; i < kSensorCount; ++i) m.eddy()[i] = toMsg(c.eddy[i]);  // §10
+  m.eddy_sample_period_s(c.eddy_sample_period_s);
   return m;
 }
 
@@ -176,6 +178,11 @@ Calibration fromMsg(const msg::Calibration& m) {
   c.iterations = m.iterations();
   c.wall_ms = m.wall_ms();
   c.version = m.version();
+  for (int i = 0; i < kSensorCount; ++i) c.eddy[i] = fromMsg(m.eddy()[i]);  // §10
+  c.eddy_sample_period_s = m.eddy_sample_period_s();
+  if (!(c.eddy_sample_period_s >= 0.0))
+    throw std::invalid_argument("calibration eddy_sample_period_s " + std::to_string(c.eddy_sample_period_s) +
+                                " is negative or not a number");
   return c;
 }
 
