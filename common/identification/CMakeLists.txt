@@ -8,6 +8,7 @@ add_library(magtensor_identification
   src/linearised.cpp
   src/ipopt_least_squares.cpp
   src/ipopt_scalar_fit.cpp
+  src/ipopt_quadratic.cpp
   src/genetic.cpp
   src/problems/bounds.cpp
   src/problems/seed_constraints.cpp
@@ -15,6 +16,7 @@ add_library(magtensor_identification
   src/problems/joint.cpp
   src/problems/sensor_level.cpp
   src/problems/reference_magnetometer.cpp
+  src/problems/sensor_level_eddy.cpp
 )
 target_include_directories(magtensor_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(magtensor_identification

@@ -1,5 +1,7 @@
 #include "identification.hpp"
 
+#include <algorithm>
+
 namespace magtensor {
 
 Identifier::Identifier(IdentifierSettings settings)
@@ -97,7 +99,7 @@ bool Identifier::shouldIdentify() const {
 }
 
 IdentificationInput Identifier::input() const {
-  IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges};
+  IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges, 0.0, {}};
   bool all_attitudes = true;
   for (const auto& s : manoeuvre_) {
     in.manoeuvre.push_back(s.raw);
@@ -107,6 +109,18 @@ IdentificationInput Identifier::input() const {
   }
   // Attitudes only when every manoeuvre sample has one (the methods take all or none).
   if (!all_attitudes) in.manoeuvre_attitude.clear();
+  // §10: sequence numbers (a gap restarts the rate estimate) and the sample period, the median
+  // time step between consecutive samples.
+  std::vector<double> steps;
+  for (std::size_t k = 0; k < manoeuvre_.size(); ++k) {
+    in.manoeuvre_sequence.push_back(manoeuvre_[k].sequence);
+    if (k > 0 && manoeuvre_[k].sequence == manoeuvre_[k - 1].sequence + 1)
+      steps.push_back(1e-9 * static_cast<double>(manoeuvre_[k].timestamp_ns - manoeuvre_[k - 1].timestamp_ns));
+  }
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+    in.sample_period_s = steps[steps.size() / 2];
+  }
   for (const auto& s : window_) in.target_window.push_back(s.raw);
   return in;
 }

@@ -80,8 +80,35 @@ void BM_JointRowsAndRank(benchmark::State& state) {
   }
 }
 
+// Issue 13 (METHOD §10): the eddy method on the vehicle scenario's 10-minute manoeuvre (6000
+// samples at 10 Hz). Goal: under 1 s.
+struct Vehicle {
+  Scenario scenario = loadScenarioFile(MAGTENSOR_SOURCE_DIR "/deploy/scenarios/vehicle.xml");
+  std::vector<SimulatedSample> samples = Simulator(scenario).run();
+  IdentificationInput input = identificationInput(scenario, samples);
+};
+const Vehicle& vehicle() {
+  static const Vehicle v;
+  return v;
+}
+
+void BM_EddyTenMinuteManoeuvre(benchmark::State& state) {
+  const IdentificationInput& in = vehicle().input;
+  Calibration cal;
+  for (auto _ : state) {
+    cal = identify("sensor-level-eddy", in);
+    benchmark::DoNotOptimize(cal);
+  }
+  state.counters["manoeuvre_s"] = static_cast<double>(in.manoeuvre.size()) * in.sample_period_s;
+  state.counters["samples"] = static_cast<double>(cal.samples_used);
+  state.counters["rank"] = cal.rank;
+  state.counters["rms_after_nT_per_m"] =
+      scoreCalibration(cal, vehicle().scenario, vehicle().samples).after.total;
+}
+
 }  // namespace
 
+BENCHMARK(BM_EddyTenMinuteManoeuvre)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Identify, seed_constraints, std::string("seed-constraints"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Identify, uniform_field, std::string("uniform-field"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Identify, joint, std::string("joint"))->Unit(benchmark::kMillisecond);

@@ -23,7 +23,7 @@ TEST(GeneticAlgorithm, FindsTheMinimumOfAQuadraticToTheGrid) {
 TEST(GeneticAlgorithm, SameSeedSameResultOtherSeedOtherResult) {
   Random rng(51);
   const Array array(rightAngle(1.0), rng, paperRanges());
-  IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges()};
+  IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges(), 0.0, {}};
   for (int s = 0; s < 30; ++s)
     in.target_window.push_back(efModelSample(array.geometry, array.trueEf(),
                                              kEarth + Vec3(rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)),

@@ -74,7 +74,7 @@ TEST(SeedConstraintsRank, AtMost16AndSymmetricTracelessPartUntouchedOnRandomScen
   for (std::uint64_t seed = 1; seed <= 16; ++seed) {
     const Scenario s = randomScenario(seed);
     const std::vector<SimulatedSample> samples = Simulator(s).run();
-    IdentificationInput in{Tetrahedron(s.nominalPositions()), {}, {}, {}, s.environment.earth_field, s.error_ranges};
+    IdentificationInput in{Tetrahedron(s.nominalPositions()), {}, {}, {}, s.environment.earth_field, s.error_ranges, 0.0, {}};
     for (const auto& x : samples) in.target_window.push_back(x.sample.raw);
     const Calibration cal = identify("seed-constraints", in);
     EXPECT_LE(cal.rank, 16) << s.name;
@@ -120,7 +120,7 @@ TEST(SeedConstraintsRank, TwelveOnAPassInThePlaneOfTheMoment) {
     s.segments.push_back(pass);
     s.evaluation.score = SampleRange{"pass", 50, 200};
     const std::vector<SimulatedSample> samples = Simulator(s).run();
-    IdentificationInput in{Tetrahedron(pos), {}, {}, {}, kEarth, paperRanges()};
+    IdentificationInput in{Tetrahedron(pos), {}, {}, {}, kEarth, paperRanges(), 0.0, {}};
     for (std::size_t k = 0; k < 50; ++k) in.target_window.push_back(samples[k].sample.raw);
     const Calibration cal = identify("seed-constraints", in);
     EXPECT_EQ(cal.rank, 12) << "noise " << noise;

@@ -73,7 +73,7 @@ TEST(SeedConstraintsRecovery, RecoversTheDeterminedCombinations) {
   for (const bool planar : {false, true}) {
     Random rng(planar ? 11 : 12);
     const Array array(rightAngle(1.0), rng, paperRanges());
-    IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges()};
+    IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges(), 0.0, {}};
     in.target_window = modelWindow(array.geometry, array.trueEf(), rng, 50, planar);
     const Calibration cal = identify("seed-constraints", in);
     const LinearProblem rows = seedConstraintRows(array.geometry, in.target_window);
@@ -225,15 +225,20 @@ TEST(ReferenceMagnetometerRecovery, MapsSensors2To4OntoSensor1) {
   }
 }
 
-TEST(Registry, ListsTheSixMethodsAndStampsTheResult) {
+TEST(Registry, ListsTheMethodsAndStampsTheResult) {
   const std::vector<std::string> expected = {"seed-constraints", "uniform-field", "joint",
-                                             "sensor-level", "reference-magnetometer", "ga"};
+                                             "sensor-level", "reference-magnetometer", "ga",
+                                             "sensor-level-eddy"};
   EXPECT_EQ(identificationMethods(), expected);
   Random rng(41);
   const Array array(rightAngle(1.0), rng, paperRanges());
   IdentificationInput in = manoeuvreInput(array, rng, 30);
   in.target_window = modelWindow(array.geometry, array.trueEf(), rng, 20, false);
   for (const auto& m : expected) {
+    if (m == "sensor-level-eddy") {  // needs a continuous manoeuvre (vehicle_test.cpp covers it)
+      EXPECT_THROW(identify(m, in), IdentificationError);
+      continue;
+    }
     const Calibration cal = identify(m, in);
     EXPECT_EQ(cal.method, m);
     EXPECT_EQ(cal.version, 0u);

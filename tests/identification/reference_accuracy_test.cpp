@@ -25,7 +25,10 @@ std::map<std::string, MethodEvaluation> evaluateAll(const std::string& file) {
   std::map<std::string, MethodEvaluation> out;
   std::printf("\n%s\n%-24s %6s %12s %12s %10s %10s\n", file.c_str(), "method", "rank", "rms before",
               "rms after", "residual%", "eq32%");
-  for (const auto& m : identificationMethods()) {
+  // The six methods of issue 3; the §10 eddy method needs a continuous manoeuvre, which these
+  // scenarios do not fly (its refusal is tested in vehicle_test.cpp).
+  for (const std::string m : {"seed-constraints", "uniform-field", "joint", "sensor-level",
+                              "reference-magnetometer", "ga"}) {
     MethodEvaluation e = evaluateMethod(m, s, samples);
     std::printf("%-24s %3d/%-2d %12.4f %12.4f %10.4f %10.3f\n", m.c_str(), e.calibration.rank,
                 e.calibration.parameter_count, e.score.before.total, e.score.after.total,

@@ -79,7 +79,7 @@ const Vec3 kEarth(20000.0, 1000.0, 45000.0);  // METHOD §8, world frame (nT)
 
 // A noise-free manoeuvre in the uniform Earth field at random attitudes.
 inline IdentificationInput manoeuvreInput(const Array& array, Random& rng, std::size_t n, double tilt = 30 * kDeg) {
-  IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges()};
+  IdentificationInput in{array.geometry, {}, {}, {}, kEarth, paperRanges(), 0.0, {}};
   in.manoeuvre_attitude = randomAttitudes(rng, n, tilt);
   for (const Quat& q : in.manoeuvre_attitude) in.manoeuvre.push_back(array.readUniform(q.conjugate() * kEarth));
   return in;

@@ -8,7 +8,8 @@
 namespace magtensor {
 
 std::vector<std::string> identificationMethods() {
-  return {"seed-constraints", "uniform-field", "joint", "sensor-level", "reference-magnetometer", "ga"};
+  return {"seed-constraints", "uniform-field", "joint", "sensor-level", "reference-magnetometer", "ga",
+          "sensor-level-eddy"};
 }
 
 Calibration identify(const std::string& method, const IdentificationInput& input,
@@ -21,6 +22,7 @@ Calibration identify(const std::string& method, const IdentificationInput& input
   else if (method == "sensor-level") cal = detail::sensorLevel(input);
   else if (method == "reference-magnetometer") cal = detail::referenceMagnetometer(input);
   else if (method == "ga") cal = detail::genetic(input, options);
+  else if (method == "sensor-level-eddy") cal = detail::sensorLevelEddy(input);
   else {
     std::string known;
     for (const auto& m : identificationMethods()) known += (known.empty() ? "" : ", ") + m;

@@ -17,6 +17,7 @@ Calibration joint(const IdentificationInput& input);
 Calibration sensorLevel(const IdentificationInput& input);
 Calibration referenceMagnetometer(const IdentificationInput& input);
 Calibration genetic(const IdentificationInput& input, const IdentificationOptions& options);
+Calibration sensorLevelEddy(const IdentificationInput& input);  // §10
 
 // Throws IdentificationError naming the first non-finite reading ("<what> sample 12, sensor 3,
 // component y is NaN").
@@ -29,6 +30,15 @@ void requireSamples(const std::vector<SensorVectors>& samples, std::size_t minim
 void requireAttitudeVariation(const std::vector<SensorVectors>& manoeuvre, const std::string& method);
 // Attitudes, if given, must match the manoeuvre in number and be finite unit quaternions.
 void checkAttitudes(const IdentificationInput& input, const std::string& method);
+
+// min ½ xᵀ H x − gᵀ x with H block-diagonal (the blocks in order), solved with Ipopt (exact
+// Hessian). Throws IdentificationError if Ipopt does not converge.
+struct QuadraticSolution {
+  Eigen::VectorXd x;
+  std::string status;
+  int iterations = 0;
+};
+QuadraticSolution solveBlockQuadratic(const std::vector<Eigen::MatrixXd>& blocks, const Eigen::VectorXd& g);
 
 // "Ipopt Solve_Succeeded, 12 iterations, 0 bounds active, ..." for Calibration::solver_status.
 std::string describe(const BoundedSolution& solution);

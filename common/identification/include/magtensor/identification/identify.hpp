@@ -27,6 +27,10 @@ struct IdentificationInput {
   std::vector<SensorVectors> target_window;      // raw readings of the target-pass window (§5)
   std::optional<Vec3> earth_field_world;         // background field if known (nT, world frame)
   ErrorRanges ranges;                            // error bounds the parameter bounds derive from
+  // §10 (appended): time between manoeuvre samples (s), needed by methods with eddy terms, and
+  // the samples' sequence numbers (empty: contiguous) so a gap restarts the derivative.
+  double sample_period_s = 0.0;
+  std::vector<std::uint64_t> manoeuvre_sequence;
 };
 
 struct IdentificationOptions {
