@@ -86,6 +86,15 @@ void writeJson(const EvalReport& report, std::ostream& out) {
     writeMatrix(w, m.score.before.per_component);
     w.key("rms_after_per_component_nT_per_m");
     writeMatrix(w, m.score.after.per_component);
+    if (m.floor) {  // §10 Cramér–Rao floor
+      w.field("floor_nT_per_m", m.floor->floor_nT_per_m);
+      w.field("floor_noise_nT_per_m", m.floor->noise_nT_per_m);
+      w.field("floor_calibration_nT_per_m", m.floor->calibration_nT_per_m);
+      w.field("floor_model", m.floor->model);
+      w.key("parameter_std").beginArray();
+      for (double v : m.floor->parameter_std) w.value(v);
+      w.endArray();
+    }
     w.endObject();
   }
   w.endArray();
@@ -98,21 +107,23 @@ void writeTable(const EvalReport& report, std::ostream& out) {
   out << "scenario " << report.scenario_name << " (" << report.scenario_file << "), "
       << report.samples << " samples\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%-24s %5s %14s %14s %10s %10s %12s\n", "method", "rank",
-                "rms before", "rms after", "residual", "eq.(32)", "identify");
+  std::snprintf(line, sizeof line, "%-24s %5s %14s %14s %10s %10s %12s %10s\n", "method", "rank",
+                "rms before", "rms after", "residual", "eq.(32)", "identify", "floor");
   out << line;
-  std::snprintf(line, sizeof line, "%-24s %5s %14s %14s %10s %10s %12s\n", "", "", "nT/m", "nT/m",
-                "%", "%", "ms");
+  std::snprintf(line, sizeof line, "%-24s %5s %14s %14s %10s %10s %12s %10s\n", "", "", "nT/m", "nT/m",
+                "%", "%", "ms", "nT/m");
   out << line;
   for (const auto& m : report.methods) {
     if (!m.ok) {
       out << m.name << ": not available: " << m.error << '\n';
       continue;
     }
-    std::snprintf(line, sizeof line, "%-24s %2d/%-2d %14.4f %14.4f %10.4f %10.3f %12.2f\n",
+    char floor[32] = "-";
+    if (m.floor) std::snprintf(floor, sizeof floor, "%.4f", m.floor->floor_nT_per_m);
+    std::snprintf(line, sizeof line, "%-24s %2d/%-2d %14.4f %14.4f %10.4f %10.3f %12.2f %10s\n",
                   m.name.c_str(), m.calibration.rank, m.calibration.parameter_count,
                   m.score.before.total, m.score.after.total, m.score.residual_percent,
-                  m.score.compensated_eq32_percent, m.identify_ms);
+                  m.score.compensated_eq32_percent, m.identify_ms, floor);
     out << line;
   }
   if (!report.localisation) {

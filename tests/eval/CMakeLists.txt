@@ -10,3 +10,9 @@ magtensor_add_gtest(magtensor-test-eval-options
   LIBS magtensor_eval_report
   LABELS eval)
 target_include_directories(magtensor-test-eval-options PRIVATE ${MAGTENSOR_SOURCE_DIR}/components/eval)
+
+# Issue 13: the goals on the vehicle scenario (METHOD §10).
+add_test(NAME eval.vehicle_goals
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_vehicle.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml)
+set_tests_properties(eval.vehicle_goals PROPERTIES LABELS eval TIMEOUT 900)

@@ -7,6 +7,7 @@
 
 #include "magtensor/core/calibration.hpp"
 #include "magtensor/core/metrics.hpp"
+#include "magtensor/evaluation/floor.hpp"
 #include "magtensor/identification/identify.hpp"
 #include "magtensor/localisation/localisation_metrics.hpp"
 #include "magtensor/scenario/simulator.hpp"
@@ -20,6 +21,7 @@ struct MethodEvaluation {
   Calibration calibration;
   CompensationScore score;
   double identify_ms = 0.0;
+  std::optional<CramerRaoFloor> floor;  // §10, for the methods cramerRaoFloor() covers
 };
 
 // Identification input of a simulated run, following the scenario's evaluation plan.
@@ -53,7 +55,7 @@ LocalisationReport evaluateLocalisationFor(const std::string& compensation_metho
                                            const std::vector<SimulatedSample>& samples,
                                            const IdentificationOptions& options = {});
 
-// "none", "truth", then identificationMethods().
+// "none", "truth", identificationMethods(), then the §10 baseline "tolles-lawson".
 std::vector<std::string> evaluationMethods();
 
 }  // namespace magtensor
