@@ -18,10 +18,12 @@ build=${MAGTENSOR_BUILD_DIR:-$here/build}
 packages=(
   build-essential cmake pkg-config python3
   libeigen3-dev coinor-libipopt-dev libtinyxml2-dev
+  libceres-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   iproute2 procps
+  nlohmann-json3-dev
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

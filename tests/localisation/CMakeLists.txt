@@ -7,6 +7,10 @@ magtensor_add_gtest(magtensor-test-localisation-reference
   SOURCES reference_scenario_test.cpp
   LIBS magtensor_localisation magtensor_evaluation magtensor_scenario
   LABELS localisation)
+magtensor_add_gtest(magtensor-test-localisation-targets
+  SOURCES targets_test.cpp
+  LIBS magtensor_localisation magtensor_evaluation magtensor_scenario
+  LABELS localisation)
 if(TARGET magtensor_localisation_logic)
   magtensor_add_gtest(magtensor-test-localisation-component
     SOURCES component_test.cpp
@@ -28,9 +32,9 @@ endif()
 # Command-line and config errors are refused with a message naming the option (exit code 2).
 if(TARGET magtensor-localisation)
   add_test(NAME localisation.cli_refuses_bad_window
-    COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --window 0)
+    COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --window-m 0)
   set_tests_properties(localisation.cli_refuses_bad_window PROPERTIES
-    PASS_REGULAR_EXPRESSION "config_error error=\"--window must be a whole number >= 1\"" LABELS localisation)
+    PASS_REGULAR_EXPRESSION "config_error error=\"--window-m must be a positive length in metres\"" LABELS localisation)
   add_test(NAME localisation.cli_refuses_unknown_option
     COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --bogus 1)
   set_tests_properties(localisation.cli_refuses_unknown_option PROPERTIES
@@ -42,3 +46,15 @@ add_executable(magtensor-bench-localisation bench_localisation.cpp)
 target_link_libraries(magtensor-bench-localisation PRIVATE magtensor_localisation benchmark::benchmark)
 add_test(NAME bench.localisation_smoke COMMAND magtensor-bench-localisation --benchmark_min_time=0.01)
 set_tests_properties(bench.localisation_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 120)
+
+# magtensor-localisation's logic publishing every sample at 10 and 100 Hz (issue 12).
+if(TARGET magtensor_localisation_logic)
+  add_executable(magtensor-bench-localisation-process bench_process.cpp)
+  target_link_libraries(magtensor-bench-localisation-process PRIVATE magtensor_localisation_logic
+    magtensor_scenario benchmark::benchmark)
+  target_compile_definitions(magtensor-bench-localisation-process PRIVATE MAGTENSOR_SOURCE_DIR="${MAGTENSOR_SOURCE_DIR}")
+  add_test(NAME bench.localisation_process_smoke
+    COMMAND magtensor-bench-localisation-process --benchmark_filter=BM_ProcessPerSample/10$ --benchmark_min_time=0.01)
+  set_tests_properties(bench.localisation_process_smoke PROPERTIES LABELS "bench;localisation" TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "BM_ProcessPerSample/10 .*published=")
+endif()
