@@ -17,7 +17,8 @@ set(mp_cases
   real_time_pacing 117
   frozen_tensor_reader 181
   incompatible_foreign_writer 182
-  deadline_when_paused 183)
+  deadline_when_paused 183
+  vehicle_eddy_offline_equality 187)
 while(mp_cases)
   list(POP_FRONT mp_cases name domain)
   add_test(NAME multiprocess.${name}

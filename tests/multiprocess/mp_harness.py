@@ -103,6 +103,37 @@ def case_sequences_and_offline_equality(s):
           f"{v['max_abs_diff_compensated_nT_per_m']:.3g} nT/m")
 
 
+def case_vehicle_eddy_offline_equality(s):
+    """Issue 13 (METHOD §10): on the vehicle scenario the sensor-level-eddy calibration crosses
+    DDS and the compensator's stateful eddy filter gives tensors equal to the offline
+    computation (recorder: one EddyFilter per calibration version, fed in sequence order)."""
+    s.scenario = os.path.join(s.src, "deploy", "scenarios", "vehicle.xml")
+    comp = s.start("compensation", "magtensor-compensation", "compensation-vehicle.xml")
+    ident = s.start("identification", "magtensor-identification", "identification-sensor-level-eddy.xml")
+    rec = s.recorder("recorder", "--timeout-ms", "120000")
+    rec.wait_log(r"event=tensor_writer_matched", 20)
+    comp.wait_log(r"event=state state=running", 20)
+    ident.wait_log(r"event=identifier_ready", 20)
+    acq = s.acquisition("acquisition", "--scenario", s.scenario, "--wait-readers", "2")
+    expect_clean_exit(acq, acq.wait_exit(120))
+    expect_clean_exit(rec, rec.wait_exit(120))
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0 and j["distinct_sequences"] == 7025,
+          f"sequences incomplete: {j['distinct_sequences']} of 7025, missing {j['missing']}")
+    check(j["versions"].get("1", 0) > 900, f"too few tensors compensated with version 1: {j['versions']}")
+    cal = j["calibrations"][0]
+    check(cal["method"] == "sensor-level-eddy" and cal["rank"] == 84, f"unexpected calibration {cal}")
+    v = j["verify"]
+    check(v["checked"] == j["tensors"] - j["versions"].get("0", 0) and v["unverifiable"] == 0,
+          f"not every valid tensor could be recomputed: {v}")
+    check(v["max_abs_diff_compensated_nT_per_m"] <= 1e-9,
+          f"DDS tensors differ from the offline stateful computation by {v['max_abs_diff_compensated_nT_per_m']}")
+    expect_clean_exit(comp, comp.stop())
+    expect_clean_exit(ident, ident.stop())
+    print(f"7025/7025 tensors, {v['checked']} with eddy terms recomputed offline, max |diff| "
+          f"{v['max_abs_diff_compensated_nT_per_m']:.3g} nT/m")
+
+
 def case_late_compensator(s):
     """A compensator started after the calibration was published receives it (TRANSIENT_LOCAL)."""
     ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
@@ -484,6 +515,7 @@ CASES = {
     "identifier_takeover": case_identifier_takeover,
     "replay_and_stream": case_replay_and_stream,
     "cli_and_config_errors": case_cli_and_config_errors,
+    "vehicle_eddy_offline_equality": case_vehicle_eddy_offline_equality,
 }
 
 
