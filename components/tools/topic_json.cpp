@@ -98,7 +98,7 @@ void from_json(const json& j, UndeterminedCombination& v) { FROM(coefficients) }
 #define CAL(X)                                                                                                     \
   X(array_id) X(version) X(timestamp_ns) X(method) X(identifier) X(kind) X(e) X(f) X(sensors) X(rank)             \
   X(parameter_count) X(undetermined) X(pinning) X(residual_rms) X(samples_used) X(solver_status) X(iterations) \
-  X(wall_ms)
+  X(wall_ms) X(eddy) X(eddy_sample_period_s)
 void to_json(json& j, const Calibration& v) { CAL(TO) }
 void from_json(const json& j, Calibration& v) { CAL(FROM) }
 #define REQ(X) X(array_id) X(request_id) X(timestamp_ns) X(kind) X(requester)
