@@ -131,7 +131,13 @@ static void write_calibration(FILE* f, const magtensor_msg_Calibration* c) {
   }
   fputs("],\"pinning\":", f); jstr(f, c->pinning); fputs(",\"residual_rms\":", f); jnum(f, c->residual_rms);
   fprintf(f, ",\"samples_used\":%" PRIu64 ",\"solver_status\":", c->samples_used); jstr(f, c->solver_status);
-  fprintf(f, ",\"iterations\":%" PRId32 ",\"wall_ms\":", c->iterations); jnum(f, c->wall_ms); fputc('}', f);
+  fprintf(f, ",\"iterations\":%" PRId32 ",\"wall_ms\":", c->iterations); jnum(f, c->wall_ms);
+  fputs(",\"eddy\":[", f);  /* METHOD §10, appended fields */
+  for (int i = 0; i < 4; ++i) {
+    if (i) fputc(',', f);
+    jmat(f, &c->eddy[i]);
+  }
+  fputs("],\"eddy_sample_period_s\":", f); jnum(f, c->eddy_sample_period_s); fputc('}', f);
 }
 static void write_estimate(FILE* f, const magtensor_msg_TargetEstimate* e) {
   fprintf(f, "{\"array_id\":%" PRIu32 ",\"target_id\":%" PRIu32 ",\"first_sequence\":%" PRIu64 ",\"last_sequence\":%" PRIu64
