@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import shlex
+import shutil
 import sys
 import time
 
@@ -97,7 +98,13 @@ def case_errors(s):
         p, rc = s.run(name, args + ["--domain", str(s.o.domain)])
         check(rc == want_rc, f"{name}: exit {rc}, expected {want_rc}; log: {p.log_path}")
         p.wait_log(pattern, 5)
-    print(f"--help of 4 tools; {len(cases)} bad inputs refused with a message and a non-zero exit code")
+    # On a terminal (a pseudo-terminal from script(1)) the recorder shows its progress.
+    rec = [os.path.join(s.o.bin, "magtensor-record"), "--out", os.path.join(s.o.work, "tty"), "--topics", "tensor,status",
+           "--duration-ms", "1500", "--domain", str(s.o.domain)]
+    p, rc = s.run("record-tty", [shutil.which("script"), "-qec", " ".join(shlex.quote(a) for a in rec), "/dev/null"])
+    check(rc == 0 and "recording 1 s: tensor=0 status=0" in p.stdout, f"record on a terminal: {p.stdout[-300:]!r}")
+    print(f"--help of 4 tools; {len(cases)} bad inputs refused with a message and a non-zero exit code; "
+          "record shows progress on a terminal")
 
 
 def case_echo(s):
