@@ -185,7 +185,7 @@ std::vector<std::string> Identifier::takeRefusals() {
 }
 
 IdentificationInput Identifier::input() const {
-  IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges};
+  IdentificationInput in{geometry_, {}, {}, {}, settings_.earth_field_world, settings_.ranges, 0.0, {}};
   bool all_attitudes = true;
   for (const auto& s : usedSamples(manoeuvre_, manoeuvre_track_)) {
     in.manoeuvre.push_back(s.raw);
@@ -195,6 +195,20 @@ IdentificationInput Identifier::input() const {
   }
   // Attitudes only when every manoeuvre sample has one (the methods take all or none).
   if (!all_attitudes) in.manoeuvre_attitude.clear();
+  // §10: sequence numbers (a gap restarts the rate estimate) and the sample period, the median
+  // time step between consecutive samples.
+  // (the samples identification uses: a broken segment's longest run)
+  const std::vector<RawSample> used = usedSamples(manoeuvre_, manoeuvre_track_);
+  std::vector<double> steps;
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    in.manoeuvre_sequence.push_back(used[k].sequence);
+    if (k > 0 && used[k].sequence == used[k - 1].sequence + 1)
+      steps.push_back(1e-9 * static_cast<double>(used[k].timestamp_ns - used[k - 1].timestamp_ns));
+  }
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+    in.sample_period_s = steps[steps.size() / 2];
+  }
   for (const auto& s : usedSamples(window_, window_track_)) in.target_window.push_back(s.raw);
   return in;
 }

@@ -17,3 +17,9 @@ add_test(NAME eval.readme_tables_match_output
           $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}
           ${MAGTENSOR_SOURCE_DIR}/README.md ${MAGTENSOR_SOURCE_DIR}/common/localisation/README.md)
 set_tests_properties(eval.readme_tables_match_output PROPERTIES LABELS eval TIMEOUT 900)
+
+# Issue 13: the goals on the vehicle scenario (METHOD §10).
+add_test(NAME eval.vehicle_goals
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_vehicle.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml)
+set_tests_properties(eval.vehicle_goals PROPERTIES LABELS eval TIMEOUT 900)
