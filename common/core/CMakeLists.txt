@@ -7,6 +7,7 @@ add_library(magtensor_core
   src/pose.cpp
   src/metrics.cpp
   src/calibration.cpp
+  src/calibration_check.cpp
 )
 target_include_directories(magtensor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(magtensor_core PUBLIC Eigen3::Eigen)

@@ -10,6 +10,7 @@ add_library(magtensor_identification
   src/ipopt_scalar_fit.cpp
   src/genetic.cpp
   src/problems/bounds.cpp
+  src/calibration_limits.cpp
   src/problems/seed_constraints.cpp
   src/problems/uniform_field.cpp
   src/problems/joint.cpp

@@ -86,7 +86,11 @@ void Identifier::onIdle() {
   endSegment();
 }
 
-void Identifier::observeVersion(std::uint64_t v) { version_ = std::max(version_, v); }
+bool Identifier::observeVersion(std::uint64_t v, std::int64_t now_ms, std::int64_t future_ms) {
+  if (calibrationVersionTimeMs(v) > now_ms + future_ms) return false;
+  version_ = std::max(version_, v);
+  return true;
+}
 
 bool Identifier::shouldIdentify() const {
   if (identify_requested_) return true;
@@ -111,10 +115,10 @@ IdentificationInput Identifier::input() const {
   return in;
 }
 
-Calibration Identifier::identifyNow() {
+Calibration Identifier::identifyNow(std::int64_t now_ms) {
   segment_ended_ = identify_requested_ = false;
   Calibration c = identify(settings_.method, input(), settings_.options);
-  c.version = ++version_;
+  c.version = version_ = nextCalibrationVersion(version_, now_ms);
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "magtensor/core/calibration_check.hpp"
 #include "magtensor/identification/identify.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
@@ -42,15 +43,19 @@ class Identifier {
   void onRequest(Request r);
   // No sample for a while: the open segment (if any) has ended, unless a request opened it.
   void onIdle();
-  // A calibration version seen anywhere (calibration topic, tensors): ours will be above it.
-  void observeVersion(std::uint64_t version);
+  // A calibration version seen anywhere (calibration topic, tensors): ours will be above it,
+  // unless it is dated more than `future_ms` after `now_ms` (calibrationVersion() scheme), which
+  // an honest identifier never issues: then it is ignored (returns false), so one injected
+  // 2^64−1 cannot push our numbers into wrapping.
+  bool observeVersion(std::uint64_t version, std::int64_t now_ms, std::int64_t future_ms);
 
   // True when a segment ended (or identify-now was requested) since the last attempt and the
   // collected data satisfies the configured inputs (always true after identify-now).
   bool shouldIdentify() const;
-  // Runs the method on what is collected. Returns the calibration with the next version,
-  // or throws IdentificationError / std::invalid_argument (the attempt is consumed either way).
-  Calibration identifyNow();
+  // Runs the method on what is collected. Returns the calibration with the next version
+  // (nextCalibrationVersion() at `now_ms`, Unix ms), or throws IdentificationError /
+  // std::invalid_argument (the attempt is consumed either way).
+  Calibration identifyNow(std::int64_t now_ms);
 
   std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
   std::size_t windowSamples() const { return window_.size(); }

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
+#include "magtensor/dds/calibration_intake.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -52,19 +53,20 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   } else if (!array.scenario) {
     xml.fail(e, "needs <error_ranges> (bounds of the identification) when <array> names no scenario");
   }
+  c.calibration_limits = dds::readCalibrationLimits(xml, e, s.positions, s.ranges);
   if (const auto* b = xml.child(e, "earth_field", false))
     s.earth_field_world = Vec3(xml.number(b, "x_nT"), xml.number(b, "y_nT"), xml.number(b, "z_nT"));
   const auto* me = xml.child(e, "method", true);
   s.method = xml.requireAttr(me, "name");
-  const long seed = xml.integer(me, "seed", 1);
+  const long seed = xml.integer(me, "seed", 1, 0, 9007199254740992L);
   if (seed < 0) xml.fail(me, "seed must be a non-negative integer");
   s.options.seed = static_cast<std::uint64_t>(seed);
   const auto* in = xml.child(e, "inputs", true);
   s.use_manoeuvre = xml.boolean(in, "manoeuvre", true);
   s.use_target_window = xml.boolean(in, "target_window", false);
-  s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10));
-  s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10));
-  if (const auto* seg = xml.child(e, "segments", false)) c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000));
+  s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10, 1, 10000000));
+  s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10, 1, 10000000));
+  if (const auto* seg = xml.child(e, "segments", false)) c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000, 1, 3600000));
   if (const auto* v = xml.child(e, "versions", false))
     c.observe_tensor_versions = xml.boolean(v, "observe_tensors", true);
   if (method) s.method = *method;
@@ -108,7 +110,13 @@ struct IdentificationNode::Impl {
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) {
-                             queue.push(Item(VersionSeen{cal.array_id(), cal.version(), "calibration"}));
+                             // Only a calibration that passes the check counts (a refused one
+                             // must not steer our numbering).
+                             auto checked = dds::checkCalibrationMessage(cal, config.calibration_limits);
+                             if (checked.calibration)
+                               queue.push(Item(VersionSeen{cal.array_id(), cal.version(), "calibration"}));
+                             else
+                               dds::refuseCalibration(counters, cal, checked.problem);
                            }),
         request_reader(participant, config.common.topic("calibration_request"),
                        [this](const m::CalibrationRequest& r, const auto&) { queue.push(Item(r)); }),
@@ -142,7 +150,14 @@ struct IdentificationNode::Impl {
         .kv("manoeuvre_samples", logic.manoeuvreSamples()).kv("window_samples", logic.windowSamples());
     I_state(dds::ComponentState::Running, "identifying with " + st.method);
     try {
-      const Calibration c = logic.identifyNow();
+      const Calibration c = logic.identifyNow(dds::wallClockNs() / 1000000);
+      // Never publish what the compensators would refuse.
+      if (auto p = checkCalibration(c, config.common.name, config.calibration_limits, dds::wallClockNs() / 1000000)) {
+        counters.rejected(p->reason);
+        dds::warnLog("calibration_not_published").kv("reason", p->reason).kv("detail", p->message);
+        I_state(dds::ComponentState::Running, "identified calibration refused by the check: " + p->message);
+        return;
+      }
       if (!calibration_writer.write(dds::toMsg(c, st.array_id, config.common.name, dds::wallClockNs()))) {
         counters.rejected("write_failed");
         dds::errorLog("calibration_write_failed").kv("version", c.version);
@@ -206,7 +221,12 @@ int IdentificationNode::run() {
         if (r) I.logic.onRequest(*r);
         else I.counters.rejected("request_unknown_kind");
       } else if (auto* v = std::get_if<VersionSeen>(&*item)) {
-        if (v->array_id == st.array_id) I.logic.observeVersion(v->version);
+        if (v->array_id == st.array_id &&
+            !I.logic.observeVersion(v->version, dds::wallClockNs() / 1000000, I.config.calibration_limits.version_future_ms)) {
+          I.counters.rejected("version_implausible");
+          dds::warnLog("version_ignored").kv("version", v->version).kv("from", v->from)
+              .kv("detail", "dated beyond the clock-skew limit; an identifier never issues it");
+        }
       }
     }
     if (!idle_reported && std::chrono::steady_clock::now() - last_sample > std::chrono::milliseconds(I.config.idle_ms)) {

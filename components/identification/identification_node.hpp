@@ -13,6 +13,7 @@ struct IdentificationConfig {
   dds::ComponentConfig common;
   IdentifierSettings settings;
   int idle_ms = 2000;                 // no raw sample this long ends an open segment
+  CalibrationLimits calibration_limits;  // own and observed calibrations are checked against it
   bool observe_tensor_versions = true;  // number versions above those the compensator uses
 };
 

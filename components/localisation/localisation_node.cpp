@@ -50,6 +50,8 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   auto& s = c.settings;
   s.array_id = array.id;
   s.positions = array.positions;
+  c.calibration_limits = dds::readCalibrationLimits(
+      xml, e, array.positions, array.scenario ? std::optional<ErrorRanges>(array.scenario->error_ranges) : std::nullopt);
   auto& lo = s.localiser;
   if (const auto* p = xml.child(e, "publish", false)) {
     s.publish_period_s = xml.number(p, "period_s", s.publish_period_s);
@@ -234,7 +236,7 @@ int LocalisationNode::run() {
     if (!item) continue;
     if (auto* cal = std::get_if<m::Calibration>(&*item)) {
       const auto taken = dds::takeCalibration(
-          *cal, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offerCalibration(x, id); });
+          *cal, I.config.calibration_limits, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offerCalibration(x, id); });
       if (taken) {
         const Calibration& c = *taken;
         dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)

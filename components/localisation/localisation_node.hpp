@@ -12,6 +12,7 @@ namespace magtensor {
 struct LocalisationConfig {
   dds::ComponentConfig common;
   LocalisationSettings settings;
+  CalibrationLimits calibration_limits;  // what a received calibration is checked against
 };
 
 std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv);

@@ -76,6 +76,14 @@ CompensationScore Recorder::score(const Scenario& scenario, const std::vector<Si
   return scoreCompensation(before, after, reference);
 }
 
+std::string csvField(const std::string& v) {
+  // RFC 4180: a field holding a comma, quote, CR or LF is quoted, its quotes doubled.
+  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 std::string Recorder::csvHeader() {
   std::string h = "sequence,source_timestamp_ns,valid,calibration_version,calibration_method";
   for (const char* p : {"raw", "comp"})
@@ -87,7 +95,8 @@ std::string Recorder::csvHeader() {
 std::string Recorder::csvLine(const RecordedTensor& t) {
   std::ostringstream o;
   o.precision(17);
-  o << t.sequence << ',' << t.source_timestamp_ns << ',' << (t.valid ? 1 : 0) << ',' << t.version << ',' << t.method;
+  o << t.sequence << ',' << t.source_timestamp_ns << ',' << (t.valid ? 1 : 0) << ',' << t.version << ','
+    << csvField(t.method);
   for (const Mat3* m : {&t.raw, &t.compensated})
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) o << ',' << (*m)(j, k);

@@ -14,6 +14,8 @@
 
 namespace magtensor {
 
+std::string csvField(const std::string& v);  // RFC 4180 quoting when needed
+
 struct RecordedTensor {
   std::uint64_t sequence = 0;
   std::int64_t source_timestamp_ns = 0;

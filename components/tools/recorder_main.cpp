@@ -12,6 +12,7 @@
 
 #include "calibrationPubSubTypes.h"
 #include "magtensor/dds/config.hpp"
+#include "magtensor/dds/calibration_intake.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -92,6 +93,7 @@ int run(int argc, char** argv) {
   const std::uint64_t minv = min_version ? static_cast<std::uint64_t>(*min_version) : 0;
 
   Recorder rec;
+  const CalibrationLimits limits;  // generous physical limits: the recorder applies none itself
   std::mutex mutex;
   struct Estimate {
     std::uint64_t last_sequence;
@@ -109,8 +111,11 @@ int run(int argc, char** argv) {
         participant, common.topic("calibration"),
         [&](const m::Calibration& c, const auto&) {
           dds::infoLog("calibration_received").kv("version", c.version()).kv("method", c.method().to_string());
+          // Checked like everywhere else; a bad one is counted and logged, never thrown here.
+          auto checked = dds::checkCalibrationMessage(c, limits);
+          if (!checked.calibration) return dds::refuseCalibration(counters, c, checked.problem);
           std::lock_guard<std::mutex> l(mutex);
-          rec.addCalibration(dds::fromMsg(c), c.identifier().to_string());
+          rec.addCalibration(*checked.calibration, c.identifier().to_string());
         });
     dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader(
         participant, common.topic("tensor"),
@@ -188,7 +193,20 @@ int run(int argc, char** argv) {
        << ",\"parameter_count\":" << c.parameter_count << ",\"undetermined\":" << c.undetermined.size()
        << ",\"pinning\":" << str(c.pinning) << ",\"residual_rms\":" << num(c.residual_rms)
        << ",\"samples_used\":" << c.samples_used << ",\"solver_status\":" << str(c.solver_status)
-       << ",\"iterations\":" << c.iterations << ",\"wall_ms\":" << num(c.wall_ms) << "}";
+       << ",\"iterations\":" << c.iterations << ",\"wall_ms\":" << num(c.wall_ms);
+    // Exact parameters (17 digits): what the tests look for in packet captures.
+    char buf[32];
+    js << ",\"e\":[";
+    for (int i = 0; i < 27; ++i) {
+      std::snprintf(buf, sizeof buf, "%.17g", c.ef.E(i / 9, i % 9));
+      js << (i ? "," : "") << buf;
+    }
+    js << "],\"f\":[";
+    for (int i = 0; i < 9; ++i) {
+      std::snprintf(buf, sizeof buf, "%.17g", c.ef.F(i / 3, i % 3));
+      js << (i ? "," : "") << buf;
+    }
+    js << "]}";
     first = false;
   }
   js << "]";

@@ -10,6 +10,7 @@ namespace magtensor {
 namespace {
 
 const std::string kPaper = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/scenarios/paper.xml";
+constexpr std::int64_t kNowMs = 1'800'000'000'000;  // a fixed "now" (Unix ms) for version numbers
 
 IdentifierSettings settings(bool manoeuvre, bool window, std::size_t min = 3) {
   IdentifierSettings s;
@@ -102,7 +103,7 @@ TEST(IdentifierTest, RequestsOverrideTheTagsAndIgnoreOtherArrays) {
   EXPECT_FALSE(id.shouldIdentify());
   id.onRequest(Request::IdentifyNow);
   EXPECT_TRUE(id.shouldIdentify()) << "identify-now is attempted even without data";
-  EXPECT_THROW(id.identifyNow(), IdentificationError);
+  EXPECT_THROW(id.identifyNow(kNowMs), IdentificationError);
   EXPECT_FALSE(id.shouldIdentify()) << "the attempt is consumed";
 }
 
@@ -126,7 +127,12 @@ TEST(IdentifierTest, IdentifiesTheReferenceManoeuvreWithVersionsAboveAnySeen) {
   s.ranges = sc.error_ranges;
   s.earth_field_world = sc.environment.earth_field;
   Identifier id(s);
-  id.observeVersion(6);  // e.g. the compensator uses version 6 of a stopped identifier
+  // A version of a stopped identifier dated 1 s ahead of our clock (its clock ran ahead):
+  // ours goes above it. One dated a day ahead is implausible and ignored.
+  const std::uint64_t seen = calibrationVersion(kNowMs + 1000, 6);
+  EXPECT_TRUE(id.observeVersion(seen, kNowMs, 60000));
+  EXPECT_FALSE(id.observeVersion(~std::uint64_t{0}, kNowMs, 60000));
+  EXPECT_FALSE(id.observeVersion(calibrationVersion(kNowMs + 86400000, 0), kNowMs, 60000));
   ScenarioSource src(sc);
   for (;;) {
     auto r = src.next(std::chrono::milliseconds(0));
@@ -137,14 +143,17 @@ TEST(IdentifierTest, IdentifiesTheReferenceManoeuvreWithVersionsAboveAnySeen) {
   }
   ASSERT_TRUE(id.shouldIdentify());
   EXPECT_EQ(id.manoeuvreSamples(), sc.segment(*sc.evaluation.manoeuvre_segment).samples);
-  const Calibration c = id.identifyNow();
-  EXPECT_EQ(c.version, 7u);
+  const Calibration c = id.identifyNow(kNowMs);
+  EXPECT_EQ(c.version, seen + 1);
   EXPECT_EQ(c.method, "uniform-field");
   EXPECT_EQ(c.kind, CalibrationKind::Linearised);
   EXPECT_EQ(c.rank, 36) << "full rank from a manoeuvre of varied attitude (METHOD §6)";
   EXPECT_EQ(c.samples_used, id.manoeuvreSamples());
   id.onRequest(Request::IdentifyNow);
-  EXPECT_EQ(id.identifyNow().version, 8u);
+  EXPECT_EQ(id.identifyNow(kNowMs).version, seen + 2);
+  // Later, the clock has passed every number used: the version is that time's first one.
+  id.onRequest(Request::IdentifyNow);
+  EXPECT_EQ(id.identifyNow(kNowMs + 5000).version, calibrationVersion(kNowMs + 5000, 1));
 }
 
 }  // namespace

@@ -80,7 +80,8 @@ def case_sequences_and_offline_equality(s):
           f"sequences incomplete: {j['distinct_sequences']} of 650, missing {j['missing']}")
     check(j["duplicates"] == 0, f"{j['duplicates']} duplicate tensors")
     check(j["versions"].get("0", 0) > 0, "expected invalid tensors before the first calibration (manoeuvre first)")
-    check(j["versions"].get("1", 0) > 0, f"no tensor compensated with version 1: {j['versions']}")
+    published = [k for k in j["versions"] if k != "0"]
+    check(len(published) == 1 and j["versions"][published[0]] > 0, f"expected one calibration version: {j['versions']}")
     v = j["verify"]
     check(v["checked"] == j["tensors"] - j["versions"].get("0", 0) and v["unverifiable"] == 0,
           f"not every valid tensor could be recomputed: {v}")
@@ -108,13 +109,13 @@ def case_late_compensator(s):
     ident.wait_log(r"event=identifier_ready", 20)
     acq1 = s.acquisition("acquisition-1", "--wait-readers", "1")
     expect_clean_exit(acq1, acq1.wait_exit(60))
-    ident.wait_log(r"event=calibration_published version=1 ", 30)
+    version = ident.wait_log(r"event=calibration_published version=(\d+) ", 30)[0].group(1)
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=(\S+)", 20)
-    check(m.group(1) == "1" and m.group(2) == "uniform-field", f"compensator applied {m.group(0)}")
+    check(m.group(1) == version and m.group(2) == "uniform-field", f"compensator applied {m.group(0)}")
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
-    rec.wait_log(r"event=calibration_received version=1 ", 20)
+    rec.wait_log(rf"event=calibration_received version={version} ", 20)
     # Identification is done: stop the identifier so the second run is compensated with
     # version 1 throughout (the compensator keeps what it applied).
     expect_clean_exit(ident, ident.stop())
@@ -123,7 +124,7 @@ def case_late_compensator(s):
     expect_clean_exit(rec, rec.wait_exit(60))
     j = rec.json()
     check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
-    check(j["versions"] == {"1": 650}, f"expected every tensor compensated with version 1: {j['versions']}")
+    check(j["versions"] == {version: 650}, f"expected every tensor compensated with version {version}: {j['versions']}")
     check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
     # The figures of the DDS tensors equal the offline evaluation's (scoreCalibration, the
     # function magtensor-eval reports) for the same samples and calibration.
@@ -132,7 +133,7 @@ def case_late_compensator(s):
     for k in ("rms_before_nT_per_m", "rms_after_nT_per_m", "residual_percent", "compensated_eq32_percent"):
         check(abs(dds[k] - off[k]) <= 1e-9 * max(1.0, abs(off[k])), f"{k}: DDS {dds[k]} vs offline {off[k]}")
     expect_clean_exit(comp, comp.stop())
-    print(f"late compensator applied version 1 before any sample; versions {j['versions']}; "
+    print(f"late compensator applied version {version} before any sample; versions {j['versions']}; "
           f"DDS residual {dds['residual_percent']:.4f} % = offline {off['residual_percent']:.4f} %")
 
 
@@ -145,7 +146,7 @@ def case_identifier_takeover(s):
     first.wait_log(r"event=identifier_ready", 20)
     acq1 = s.acquisition("acquisition-1", "--wait-readers", "2")
     expect_clean_exit(acq1, acq1.wait_exit(60))
-    comp.wait_log(r"event=calibration_applied version=1 method=uniform-field", 30)
+    v1 = int(comp.wait_log(r"event=calibration_applied version=(\d+) method=uniform-field", 30)[0].group(1))
     expect_clean_exit(first, first.stop())
     # The other method's identifier: same compensator, new process, another config.
     second = s.start("identification-sensor-level", "magtensor-identification", "identification-sensor-level.xml")
@@ -154,24 +155,25 @@ def case_identifier_takeover(s):
     expect_clean_exit(acq2, acq2.wait_exit(60))
     m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=sensor-level "
                          r"kind=\S+ identifier=identification-sensor-level", 30)
-    check(int(m.group(1)) == 2, f"takeover calibration has version {m.group(1)}, expected 2 (above 1 in use)")
+    v2 = int(m.group(1))
+    check(v2 > v1, f"takeover calibration has version {v2}, not above {v1} in use")
     # A survey run after the takeover: every tensor uses the new identifier's calibration.
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
-    rec.wait_log(r"event=calibration_received version=2 method=sensor-level", 20)
+    rec.wait_log(rf"event=calibration_received version={v2} method=sensor-level", 20)
     expect_clean_exit(second, second.stop())
     acq3 = s.acquisition("acquisition-3", "--wait-readers", "1")
     expect_clean_exit(acq3, acq3.wait_exit(60))
     expect_clean_exit(rec, rec.wait_exit(60))
     j = rec.json()
     check(j["met"] and j["missing"] == 0, f"sequences incomplete: {j}")
-    check(j["versions"] == {"2": 650}, f"expected every tensor compensated with version 2: {j['versions']}")
-    check(any(c["version"] == 2 and c["method"] == "sensor-level" and c["identifier"] == "identification-sensor-level"
-              for c in j["calibrations"]), f"no sensor-level calibration version 2 received: {j['calibrations']}")
+    check(j["versions"] == {str(v2): 650}, f"expected every tensor compensated with version {v2}: {j['versions']}")
+    check(any(c["version"] == v2 and c["method"] == "sensor-level" and c["identifier"] == "identification-sensor-level"
+              for c in j["calibrations"]), f"no sensor-level calibration version {v2} received: {j['calibrations']}")
     check(j["verify"]["max_abs_diff_compensated_nT_per_m"] <= 1e-9, f"offline mismatch {j['verify']}")
     check(comp.p.poll() is None, "the compensator was restarted or died")
     expect_clean_exit(comp, comp.stop())
-    print(f"sensor-level identifier took over (version 2), compensator pid {comp.p.pid} throughout; "
+    print(f"sensor-level identifier took over (version {v2} > {v1}), compensator pid {comp.p.pid} throughout; "
           f"residual {j['score']['dds']['residual_percent']:.3f} %")
 
 
@@ -309,7 +311,7 @@ def case_requests_drive_segments(s):
                   "--pace", "fast", "--wait-readers", "1")
     expect_clean_exit(acq, acq.wait_exit(60))
     stop_at = request("stop-manoeuvre", 2)
-    m, published_at = ident.wait_log(r"event=calibration_published version=1 .*rank=(\d+) .*samples_used=(\d+)", 30)
+    m, published_at = ident.wait_log(r"event=calibration_published version=\d+ .*rank=(\d+) .*samples_used=(\d+)", 30)
     check(published_at > stop_at, "identified before the stop request")
     check(m.group(1) == "36" and int(m.group(2)) == len(manoeuvre),
           f"expected rank 36 from {len(manoeuvre)} samples: {m.group(0)}")
