@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <netdb.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -80,6 +81,13 @@ Phase parsePhase(const std::string& text) {
 }
 
 std::optional<ParsedLine> parseSampleLine(const std::string& raw_line, const std::string& where) {
+  // A NUL would cut a field short in strtod/strtoull (16682.08\0garbage read as 16682.08).
+  if (raw_line.find('\0') != std::string::npos)
+    return ParsedLine(SampleRejection{"bad_line", where + ": line holds a NUL byte at column " +
+                                                      std::to_string(raw_line.find('\0') + 1)});
+  if (raw_line.size() > kMaxLineLength)
+    return ParsedLine(SampleRejection{"line_too_long", where + ": line of " + std::to_string(raw_line.size()) +
+                                                           " bytes exceeds " + std::to_string(kMaxLineLength)});
   const std::string line = trim(raw_line);
   if (line.empty() || line[0] == '#' || line.rfind("array_id", 0) == 0) return std::nullopt;
   std::vector<std::string> f;
@@ -119,7 +127,54 @@ std::optional<ParsedLine> parseSampleLine(const std::string& raw_line, const std
   if (std::abs(q.norm() - 1.0) > 1e-6)
     return reject("bad_field", "columns 20-23 (q_w..q_z): quaternion norm " + std::to_string(q.norm()) + " is not 1");
   s.pose.attitude = q;
+  if (auto rej = checkSampleRange(s, SampleLimits{})) return reject(rej->reason, rej->message);
   return ParsedLine(s);
+}
+
+std::optional<SampleRejection> checkSampleRange(const RawSample& s, const SampleLimits& limits) {
+  const std::string name = "sample " + std::to_string(s.sequence);
+  for (int i = 0; i < kSensorCount; ++i)
+    for (int a = 0; a < 3; ++a)
+      if (!(std::abs(s.raw[i][a]) <= limits.field_full_scale_nT))
+        return SampleRejection{"sample_out_of_range", name + ": sensor " + std::to_string(i + 1) + " axis " +
+                                                          std::to_string(a + 1) + " = " + std::to_string(s.raw[i][a]) +
+                                                          " nT, full scale ±" + std::to_string(limits.field_full_scale_nT)};
+  for (int a = 0; a < 3; ++a)
+    if (!(std::abs(s.pose.position[a]) <= limits.position_max_m))
+      return SampleRejection{"sample_out_of_range", name + ": position axis " + std::to_string(a + 1) + " = " +
+                                                        std::to_string(s.pose.position[a]) + " m beyond ±" +
+                                                        std::to_string(limits.position_max_m)};
+  const auto& q = s.pose.attitude;
+  if (!q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 1e-6)
+    return SampleRejection{"sample_out_of_range", name + ": attitude quaternion is not a unit quaternion"};
+  return std::nullopt;
+}
+
+StreamOrder::Verdict StreamOrder::offer(std::uint64_t sequence, std::int64_t timestamp_ns) {
+  Verdict v;
+  if (!started_) {
+    started_ = true;
+  } else if (sequence == last_sequence_) {
+    v.rejection = SampleRejection{"sequence_duplicate", "sequence " + std::to_string(sequence) + " repeated"};
+  } else if (sequence < last_sequence_) {
+    v.rejection = SampleRejection{"sequence_backwards", "sequence " + std::to_string(sequence) + " after " +
+                                                            std::to_string(last_sequence_)};
+  } else {
+    if (sequence != last_sequence_ + 1)
+      v.warning = SampleRejection{"sequence_gap", std::to_string(sequence - last_sequence_ - 1) +
+                                                      " sequence number(s) missing before " + std::to_string(sequence)};
+    // Differences in long double: INT64_MIN -> INT64_MAX must not overflow.
+    const long double dt = static_cast<long double>(timestamp_ns) - static_cast<long double>(last_timestamp_);
+    if (dt < 0 || dt > static_cast<long double>(max_jump_ns_))
+      v.warning = SampleRejection{"timestamp_jump", "timestamp of sequence " + std::to_string(sequence) + " moves " +
+                                                        std::to_string(static_cast<double>(dt) * 1e-9) +
+                                                        " s (bound " + std::to_string(max_jump_ns_ * 1e-9) + " s)"};
+  }
+  if (!v.rejection) {
+    last_sequence_ = sequence;
+    last_timestamp_ = timestamp_ns;
+  }
+  return v;
 }
 
 std::vector<SampleRejection> SampleSource::takeRejections() {
@@ -175,6 +230,11 @@ LineSource::~LineSource() {
 std::unique_ptr<LineSource> LineSource::openFile(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NOCTTY);
   if (fd < 0) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw std::runtime_error("'" + path + "' is a directory, not a sample file");
+  }
   return std::make_unique<LineSource>(fd, path);
 }
 
@@ -218,11 +278,38 @@ bool LineSource::readMore(std::chrono::milliseconds timeout) {
 SampleSource::Result LineSource::next(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    auto nl = buffer_.find('\n');
-    if (nl == std::string::npos && eof_ && !buffer_.empty()) nl = buffer_.size();  // last line without '\n'
+    // Lines end at LF, CRLF or a lone CR (old Mac files, mixed endings). Only the bytes not yet
+    // scanned are searched, so a line arriving in pieces is not rescanned on every read.
+    auto nl = buffer_.find_first_of("\r\n", scanned_);
+    const bool cr_at_end = nl != std::string::npos && buffer_[nl] == '\r' && nl + 1 == buffer_.size() && !eof_;
+    if (cr_at_end) {
+      scanned_ = nl;  // a CR at the end of what we have: wait to see whether LF follows
+      nl = std::string::npos;
+    } else if (nl == std::string::npos) {
+      scanned_ = buffer_.size();
+    }
+    if (nl == std::string::npos && eof_ && !buffer_.empty()) nl = buffer_.size();  // last line without an end
+    if (nl == std::string::npos && !cr_at_end && buffer_.size() > kMaxLineLength) {
+      // Bounded buffer: an endless line (/dev/zero) is refused once, then skipped to its end.
+      if (!skipping_) {
+        ++line_no_;
+        rejections_.push_back({"line_too_long", name_ + ":" + std::to_string(line_no_) + ": no line end within " +
+                                                    std::to_string(kMaxLineLength) + " bytes; skipped to the next"});
+      }
+      buffer_.clear();
+      scanned_ = 0;
+      skipping_ = true;
+    }
     if (nl != std::string::npos) {
-      const std::string line = buffer_.substr(0, nl);
-      buffer_.erase(0, std::min(nl + 1, buffer_.size()));
+      std::string line = buffer_.substr(0, nl);
+      std::size_t end = nl;
+      if (end < buffer_.size() && buffer_[end] == '\r' && end + 1 < buffer_.size() && buffer_[end + 1] == '\n') ++end;
+      buffer_.erase(0, std::min(end + 1, buffer_.size()));
+      scanned_ = 0;
+      if (skipping_) {  // the tail of an over-long line
+        skipping_ = false;
+        continue;
+      }
       ++line_no_;
       auto parsed = parseSampleLine(line, name_ + ":" + std::to_string(line_no_));
       if (!parsed) continue;
@@ -243,11 +330,22 @@ std::chrono::nanoseconds Pacer::delayFor(std::int64_t ts, std::chrono::steady_cl
   if (!real_time_) return std::chrono::nanoseconds(0);
   if (!started_) {
     started_ = true;
+    ts0_ = last_ = ts;
+    t0_ = now;
+    return std::chrono::nanoseconds(0);
+  }
+  // A jump beyond the bound (or backwards) re-anchors the pacing instead of waiting for it
+  // (a 1e17 ns jump would otherwise wait 3 years); differences in long double cannot overflow.
+  const long double step = static_cast<long double>(ts) - static_cast<long double>(last_);
+  last_ = ts;
+  jumped_ = step < 0 || step > static_cast<long double>(max_jump_ns_);
+  if (jumped_) {
     ts0_ = ts;
     t0_ = now;
     return std::chrono::nanoseconds(0);
   }
-  const auto due = t0_ + std::chrono::nanoseconds(ts - ts0_);
+  const auto due = t0_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                             static_cast<long double>(ts) - static_cast<long double>(ts0_)));
   return due > now ? std::chrono::duration_cast<std::chrono::nanoseconds>(due - now) : std::chrono::nanoseconds(0);
 }
 

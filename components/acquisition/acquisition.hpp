@@ -29,12 +29,39 @@ struct SampleRejection {
 // ---- Text format (FORMAT.md) ----------------------------------------------------------
 // 23 comma-separated fields: array_id,sequence,timestamp_ns,phase, b1_x..b4_z (12, nT),
 // pos_x,pos_y,pos_z (m, NED), q_w,q_x,q_y,q_z (body->world).
+constexpr std::size_t kMaxLineLength = 4096;  // a valid line is < 600 bytes; longer is refused
 std::string sampleCsvHeader();
 std::string formatSampleLine(const RawSample& s);
 // nullopt for a line to skip silently (blank, '#' comment, the header).
 using ParsedLine = std::variant<RawSample, SampleRejection>;
 std::optional<ParsedLine> parseSampleLine(const std::string& line, const std::string& where);
 Phase parsePhase(const std::string& text);  // throws std::invalid_argument naming the text
+
+// Physical plausibility of a sample (any source): readings within the magnetometers' full
+// scale, position within a bound, unit attitude. Nothing beyond is ever published.
+struct SampleLimits {
+  double field_full_scale_nT = 1.0e6;  // per axis
+  double position_max_m = 1.0e7;       // per axis (beyond the Earth's radius)
+};
+std::optional<SampleRejection> checkSampleRange(const RawSample& s, const SampleLimits& limits);
+
+// Order of a replayed or streamed sequence: duplicates and backwards sequence numbers are
+// refused; gaps and timestamp jumps beyond a bound (or backwards) are warnings (counted).
+class StreamOrder {
+ public:
+  explicit StreamOrder(std::int64_t max_jump_ns = 10'000'000'000) : max_jump_ns_(max_jump_ns) {}
+  struct Verdict {
+    std::optional<SampleRejection> rejection;  // do not publish
+    std::optional<SampleRejection> warning;    // publish, but count and log
+  };
+  Verdict offer(std::uint64_t sequence, std::int64_t timestamp_ns);
+
+ private:
+  std::int64_t max_jump_ns_;
+  bool started_ = false;
+  std::uint64_t last_sequence_ = 0;
+  std::int64_t last_timestamp_ = 0;
+};
 
 // ---- Sources ---------------------------------------------------------------------------
 class SampleSource {
@@ -97,19 +124,27 @@ class LineSource : public SampleSource {
   std::string name_;
   std::string buffer_;
   std::size_t line_no_ = 0;
+  std::size_t scanned_ = 0;  // bytes of buffer_ already searched for a line end
+  bool skipping_ = false;    // inside an over-long line
   bool eof_ = false;
 };
 
 // Real-time pacing by sample timestamps: sample i is released at t0 + (ts_i − ts_0).
 class Pacer {
  public:
-  explicit Pacer(bool real_time) : real_time_(real_time) {}
+  explicit Pacer(bool real_time, std::int64_t max_jump_ns = 10'000'000'000)
+      : real_time_(real_time), max_jump_ns_(max_jump_ns) {}
   // How long to wait before releasing a sample with this timestamp.
   std::chrono::nanoseconds delayFor(std::int64_t timestamp_ns,
                                     std::chrono::steady_clock::time_point now);
+  // The last delayFor() met a step beyond max_jump_ns (or backwards): it did not wait.
+  bool jumped() const { return jumped_; }
 
  private:
   bool real_time_;
+  std::int64_t max_jump_ns_;
+  bool jumped_ = false;
+  std::int64_t last_ = 0;
   bool started_ = false;
   std::int64_t ts0_ = 0;
   std::chrono::steady_clock::time_point t0_{};

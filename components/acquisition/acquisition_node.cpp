@@ -1,5 +1,8 @@
 #include "acquisition_node.hpp"
 
+#include <cmath>
+#include <map>
+
 #include <fstream>
 
 #include "magtensor/dds/convert.hpp"
@@ -51,13 +54,22 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   c.tag_from_evaluation_plan = xml.boolean(s, "tag_from_evaluation_plan", true);
   if (const auto* p = xml.child(a, "publish", false)) {
     c.publish_truth = xml.boolean(p, "truth", true);
-    c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0));
-    c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000));
-    c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
+    c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0, 0, 1000));
+    c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000, 0, 3600000));
+    c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50, 1, 100000));
+  }
+  if (const auto* l = xml.child(a, "limits", false)) {
+    c.sample_limits.field_full_scale_nT = xml.number(l, "field_full_scale_nT", c.sample_limits.field_full_scale_nT);
+    c.sample_limits.position_max_m = xml.number(l, "position_max_m", c.sample_limits.position_max_m);
+    const double jump = xml.number(l, "max_timestamp_jump_s", 10.0);
+    if (!(c.sample_limits.field_full_scale_nT > 0) || !(c.sample_limits.position_max_m > 0))
+      xml.fail(l, "limits must be positive");
+    if (!(jump > 0 && jump <= 86400)) xml.fail(l, "max_timestamp_jump_s must be in (0, 86400]");
+    c.max_timestamp_jump_ns = static_cast<std::int64_t>(jump * 1e9);
   }
   if (const auto* e = xml.child(a, "at_end", false)) {
     c.exit_at_end = xml.boolean(e, "exit", true);
-    c.drain_ms = static_cast<int>(xml.integer(e, "drain_ms", 5000));
+    c.drain_ms = static_cast<int>(xml.integer(e, "drain_ms", 5000, 0, 3600000));
   }
   auto boolArg = [](const std::string& flag, const std::string& v) {
     if (v == "true" || v == "1") return true;
@@ -101,8 +113,10 @@ std::unique_ptr<SampleSource> openSource(const AcquisitionConfig& c, double& rat
     const std::string hp = c.stream.substr(6);
     const auto colon = hp.rfind(':');
     if (colon == std::string::npos) throw dds::ConfigError("stream '" + c.stream + "' needs tcp://HOST:PORT");
-    return LineSource::connectTcp(hp.substr(0, colon),
-                                  static_cast<int>(dds::parseNumber(hp.substr(colon + 1), "stream port")));
+    const double port = dds::parseNumber(hp.substr(colon + 1), "stream port");
+    if (port < 1 || port > 65535 || port != std::floor(port))
+      throw dds::ConfigError("stream '" + c.stream + "': port must be an integer in 1..65535");
+    return LineSource::connectTcp(hp.substr(0, colon), static_cast<int>(port));
   }
   return LineSource::openFile(c.stream);
 }
@@ -187,7 +201,9 @@ int AcquisitionNode::run() {
     record << "# recorded by " << c.common.name << " from " << source->describe() << "\n" << sampleCsvHeader() << "\n";
   }
   // A live stream brings its own pace; only the simulator and replays are paced.
-  Pacer pacer(c.real_time && c.source != "stream");
+  Pacer pacer(c.real_time && c.source != "stream", c.max_timestamp_jump_ns);
+  StreamOrder stream_order(c.max_timestamp_jump_ns);
+  std::map<std::string, std::uint64_t> warnings;
   std::uint64_t published = 0;
   bool ended = false;
   while (!dds::Shutdown::requested()) {
@@ -203,10 +219,31 @@ int AcquisitionNode::run() {
       break;
     }
     I.counters.received();
-    const auto delay = pacer.delayFor(r.sample.sample.timestamp_ns, std::chrono::steady_clock::now());
+    const RawSample& s = r.sample.sample;
+    // Nothing non-finite or beyond full scale is published, whatever the source (an absurd
+    // scenario simulates inf/NaN readings); sequence order and timestamp jumps are checked.
+    auto refuse = [&](const SampleRejection& rej) {
+      I.counters.rejected(rej.reason);
+      dds::warnLog("sample_rejected").kv("reason", rej.reason).kv("detail", source->describe() + ": " + rej.message);
+    };
+    if (auto rej = checkSampleRange(s, c.sample_limits)) {
+      refuse(*rej);
+      continue;
+    }
+    const auto order = stream_order.offer(s.sequence, s.timestamp_ns);
+    if (order.rejection) {
+      refuse(*order.rejection);
+      continue;
+    }
+    if (order.warning) {
+      warnings[order.warning->reason]++;
+      dds::warnLog("sample_warning").kv("reason", order.warning->reason).kv("detail", order.warning->message);
+    }
+    const auto delay = pacer.delayFor(s.timestamp_ns, std::chrono::steady_clock::now());
+    if (pacer.jumped()) dds::warnLog("pacing_reanchored").kv("sequence", s.sequence)
+                            .kv("detail", "timestamp step beyond the jump bound: released without waiting");
     if (delay.count() > 0 && dds::Shutdown::waitFor(std::chrono::duration_cast<std::chrono::milliseconds>(delay)))
       break;
-    const RawSample& s = r.sample.sample;
     bool ok = I.raw.write(dds::toRawMsg(s));
     ok = I.nav.write(dds::toNavigationMsg(s)) && ok;
     if (I.truth && r.sample.truth) ok = I.truth->write(dds::toTruthMsg(s, *r.sample.truth)) && ok;
@@ -227,9 +264,16 @@ int AcquisitionNode::run() {
     dds::infoLog("recorded").kv("file", c.record_file);
   }
   const auto snap = I.counters.snapshot();
-  dds::infoLog(ended ? "source_exhausted" : "source_stopped")
-      .kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());
+  auto log = dds::infoLog(ended ? "source_exhausted" : "source_stopped");
+  log.kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());
+  for (const auto& [reason, n] : warnings) log.kv(reason, n);  // kept samples with warnings
   I.status.setState(dds::ComponentState::Idle, ended ? "source exhausted" : "stopped");
+  if (ended && snap.published == 0) {
+    // An empty file, a directory, or input whose every line was refused is an error.
+    dds::errorLog("no_samples").kv("source", source->describe()).kv("rejected", snap.rejected)
+        .kv("detail", "the source ended without one usable sample");
+    return 1;
+  }
   if (ended && c.exit_at_end) return 0;
   while (!dds::Shutdown::waitFor(200ms)) I.status.tick();
   return 0;

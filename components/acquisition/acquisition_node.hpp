@@ -23,6 +23,8 @@ struct AcquisitionConfig {
   int reader_wait_ms = 10000;
   int flow_window = 50;              // samples between waits for reader acknowledgments
   bool exit_at_end = true;
+  SampleLimits sample_limits;          // <limits field_full_scale_nT="" position_max_m=""/>
+  std::int64_t max_timestamp_jump_ns = 10'000'000'000;  // <limits max_timestamp_jump_s=""/>
   int drain_ms = 5000;               // at the end, wait this long for acknowledgments
   std::string record_file;           // also write every published sample here (text format)
 };

@@ -12,8 +12,20 @@ TensorInvariants tensorInvariants(const Mat3& g) {
   return r;
 }
 
-Compensator::Compensator(std::uint32_t array_id, const Tetrahedron& geometry)
-    : array_id_(array_id), geometry_(geometry) {}
+Compensator::Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale)
+    : array_id_(array_id), geometry_(geometry), full_scale_(full_scale) {}
+
+namespace {
+// Name of the first entry of `m` that is non-finite or beyond ±limit.
+template <typename M>
+std::optional<std::string> outOfScale(const M& m, double limit) {
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c)
+      if (!(std::abs(m(r, c)) <= limit))
+        return "(" + std::to_string(r + 1) + "," + std::to_string(c + 1) + ") = " + std::to_string(m(r, c));
+  return std::nullopt;
+}
+}  // namespace
 
 std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t array_id) {
   const std::string name = "calibration version " + std::to_string(c.version) + " (" + c.method + ")";
@@ -23,6 +35,7 @@ std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t 
   if (current_ && c.version <= current_->version)
     return Rejection{"calibration_stale", name + " is not newer than version " + std::to_string(current_->version) +
                                               " in use"};
+  // Defence in depth: the intake ran checkCalibration(); never apply a non-finite one anyway.
   bool finite = c.ef.E.allFinite() && c.ef.F.allFinite();
   for (const auto& s : c.sensors) finite = finite && s.M.allFinite() && s.offset.allFinite();
   if (!finite) return Rejection{"calibration_not_finite", name + " has non-finite parameters"};
@@ -37,6 +50,10 @@ std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) c
   for (int i = 0; i < kSensorCount; ++i)
     if (!s.raw[i].allFinite())
       return Rejection{"sample_not_finite", name + ": sensor " + std::to_string(i + 1) + " reading is not finite"};
+  for (int i = 0; i < kSensorCount; ++i)
+    if (auto w = outOfScale(s.raw[i], full_scale_.field_nT))
+      return Rejection{"sample_out_of_range", name + ": sensor " + std::to_string(i + 1) + " reading " + *w +
+                                                  " nT beyond full scale " + std::to_string(full_scale_.field_nT)};
   TensorResult r;
   r.array_id = s.array_id;
   r.sequence = s.sequence;
@@ -53,6 +70,20 @@ std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) c
   } else {
     r.calibrated_field = s.raw[0];  // no sensor-level correction known: the raw B'_1
   }
+  // Outputs are checked too: finite inputs can still overflow (e.g. G' of ±1.7e308 readings).
+  const double g = full_scale_.gradient_nT_per_m;
+  if (auto w = outOfScale(r.raw_gradient, g))
+    return Rejection{"output_out_of_range", name + ": G'" + *w + " non-finite or beyond full scale " + std::to_string(g)};
+  if (auto w = outOfScale(r.compensated, g))
+    return Rejection{"output_out_of_range", name + ": compensated tensor" + *w + " non-finite or beyond full scale " +
+                                                std::to_string(g)};
+  if (auto w = outOfScale(r.calibrated_field, full_scale_.field_nT))
+    return Rejection{"output_out_of_range", name + ": calibrated field" + *w + " non-finite or beyond full scale " +
+                                                std::to_string(full_scale_.field_nT)};
+  const TensorInvariants* inv[] = {&r.raw_invariants, &r.compensated_invariants};
+  for (const auto* t : inv)
+    if (!std::isfinite(t->trace) || !std::isfinite(t->asymmetry_norm) || !std::isfinite(t->contraction))
+      return Rejection{"output_out_of_range", name + ": tensor invariants not finite"};
   return r;
 }
 

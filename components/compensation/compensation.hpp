@@ -38,12 +38,18 @@ struct Rejection {
   std::string message;  // names the sample / calibration and the problem
 };
 
+// Full scales: a reading, G' or Ĝ entry beyond these (or non-finite) is refused, never published.
+struct FullScale {
+  double field_nT = 1.0e6;             // |B'| per axis of every sensor, and the calibrated field
+  double gradient_nT_per_m = 1.0e7;    // every entry of G' and Ĝ
+};
+
 class Compensator {
  public:
-  Compensator(std::uint32_t array_id, const Tetrahedron& geometry);
+  Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale = {});
 
-  // A calibration for `array_id`: used when it is for our array, finite, and its version is
-  // above the one in use. Otherwise the rejection says why.
+  // A calibration for `array_id` (already checked by checkCalibration()): used when it is for
+  // our array and its version is above the one in use. Otherwise the rejection says why.
   std::optional<Rejection> offer(const Calibration& c, std::uint32_t array_id);
   const std::optional<Calibration>& current() const { return current_; }
 
@@ -52,6 +58,7 @@ class Compensator {
  private:
   std::uint32_t array_id_;
   Tetrahedron geometry_;
+  FullScale full_scale_;
   std::optional<Calibration> current_;
 };
 

@@ -57,7 +57,7 @@ void tableRow(std::ostream& out, const char* name, const LocalisationFigures& f)
 
 }  // namespace
 
-void writeJson(const EvalReport& report, std::ostream& out) {
+std::size_t writeJson(const EvalReport& report, std::ostream& out) {
   JsonWriter w(out);
   w.beginObject();
   w.field("scenario", report.scenario_name).field("scenario_file", report.scenario_file);
@@ -92,6 +92,7 @@ void writeJson(const EvalReport& report, std::ostream& out) {
   if (report.localisation || !report.localisation_error.empty()) writeLocalisation(w, report);
   w.endObject();
   out << '\n';
+  return w.nonFinite();
 }
 
 void writeTable(const EvalReport& report, std::ostream& out) {

@@ -17,7 +17,8 @@ struct EvalReport {
   std::string localisation_error;  // why there are no localisation figures
 };
 
-void writeJson(const EvalReport& report, std::ostream& out);
+// Returns how many figures were not finite (written as null).
+std::size_t writeJson(const EvalReport& report, std::ostream& out);
 void writeTable(const EvalReport& report, std::ostream& out);
 
 }  // namespace magtensor

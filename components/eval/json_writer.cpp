@@ -73,6 +73,7 @@ JsonWriter& JsonWriter::value(const std::string& v) {
 JsonWriter& JsonWriter::value(double v) {
   separate();
   if (!std::isfinite(v)) {
+    ++non_finite_;
     out_ << "null";
   } else {
     char buf[32];

@@ -22,6 +22,7 @@ class JsonWriter {
   JsonWriter& value(std::size_t v) { return value(static_cast<long long>(v)); }
   JsonWriter& value(bool v);
   JsonWriter& null();
+  std::size_t nonFinite() const { return non_finite_; }  // doubles written as null so far
   template <typename T>
   JsonWriter& field(const std::string& k, const T& v) {
     key(k);
@@ -33,6 +34,7 @@ class JsonWriter {
   std::ostream& out_;
   std::vector<bool> first_;  // per open container: no element written yet
   bool after_key_ = false;
+  std::size_t non_finite_ = 0;
 };
 
 std::string jsonEscape(const std::string& s);

@@ -1,6 +1,7 @@
 // magtensor-eval: simulate, identify, compensate and score in one process (no DDS).
 #include <algorithm>
 #include <iostream>
+#include <sstream>
 
 #include "eval_options.hpp"
 #include "eval_report.hpp"
@@ -41,10 +42,19 @@ int main(int argc, char** argv) {
         report.localisation_error = e.what();
       }
     }
+    // Every figure is counted as the JSON form is written (even for the table): one that is
+    // not finite (inf/nan from an absurd scenario) makes the run a failure, never a result.
+    std::ostringstream json;
+    const std::size_t non_finite = writeJson(report, json);
     if (opt.json)
-      writeJson(report, std::cout);
+      std::cout << json.str();
     else
       writeTable(report, std::cout);
+    if (non_finite > 0) {
+      std::cerr << "magtensor-eval: " << non_finite << " figure(s) are not finite (null in --json); "
+                << "the scenario '" << opt.scenario << "' produced no usable result\n";
+      return 3;
+    }
     return 0;
   } catch (const UsageError& e) {
     std::cerr << "magtensor-eval: " << e.what() << "\n" << evalUsage();

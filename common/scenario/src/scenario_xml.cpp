@@ -63,6 +63,14 @@ std::string fmt(double v) {
 }
 
 // An element with the path used in messages ("scenario/array/sensor[2]/scale").
+// Physical bounds of a scenario (issue 10): values beyond them are input errors, not physics.
+constexpr double kMaxCoordinateM = 1.0e7;      // positions (beyond the Earth's radius)
+constexpr double kMaxMomentAm2 = 1.0e10;       // dipole moment per axis (a ship is ~1e6)
+constexpr double kMaxFieldNT = 1.0e6;          // Earth field per axis (Earth: < 7e4 nT)
+constexpr double kMaxNoiseNT = 1.0e4;          // noise sigma
+constexpr std::size_t kMaxSamples = 10000000;  // per scenario (memory: ~1 kB per sample)
+constexpr double kMinDipoleClearanceM = 1.0;   // path to dipole, beyond the array's extent
+
 struct Node {
   const XMLElement* e;
   std::string path;
@@ -199,7 +207,14 @@ class Reader {
     return v;
   }
   Vec3 vec3(const Node& parent, const char* name, const UnitKind& kind) const {
-    const auto v = quantity(child(parent, name), kind, 3);
+    const Node n = child(parent, name);
+    const auto v = quantity(n, kind, 3);
+    // Physical bounds (issue 10): nothing simulated may overflow to inf/NaN downstream.
+    const double limit = &kind == &kLength ? kMaxCoordinateM : &kind == &kMoment ? kMaxMomentAm2 : 0.0;
+    if (limit > 0)
+      for (double x : v)
+        if (!(std::abs(x) <= limit))
+          fail(n, fmt(x) + " is beyond the physical bound ±" + fmt(limit) + (&kind == &kLength ? " m" : " A*m^2"));
     return {v[0], v[1], v[2]};
   }
   double scalar(const Node& parent, const char* name, const UnitKind& kind) const {
@@ -240,6 +255,7 @@ class Reader {
   void readEvaluation(const Node& scenario, Scenario& s);
   SampleRange readRange(const Node& n, const Scenario& s) const;
   const Segment& segmentNamed(const Node& n, const Scenario& s, const std::string& name) const;
+  void checkClearance(const Node& n, const Scenario& s, const Segment& seg) const;
 
   std::string file_;
   std::array<Node, kSensorCount> sensor_nodes_{};
@@ -284,6 +300,8 @@ Scenario Reader::read(const std::string& text) {
   const Node noise = child(sc, "noise");
   s.noise_nT = quantity(noise, kField, 1)[0];
   if (s.noise_nT < 0) fail(noise, "noise must not be negative, got " + fmt(s.noise_nT) + " nT");
+  if (s.noise_nT > kMaxNoiseNT)
+    fail(noise, "noise " + fmt(s.noise_nT) + " nT is beyond the physical bound " + fmt(kMaxNoiseNT) + " nT");
 
   const Node seed = child(sc, "seed");
   checkAttributes(seed, {});
@@ -410,6 +428,9 @@ void Reader::readEnvironment(const Node& sc, Scenario& s) {
   const std::string frame = attribute(earth, "frame");
   if (frame != "NED") fail(earth, "unknown frame '" + frame + "' (accepted: NED)");
   s.environment.earth_field = Vec3(b[0], b[1], b[2]);
+  for (double x : b)
+    if (!(std::abs(x) <= kMaxFieldNT))
+      fail(earth, "component " + fmt(x) + " nT is beyond the physical bound ±" + fmt(kMaxFieldNT) + " nT");
   int k = 0;
   for (const XMLElement* e = env.e->FirstChildElement("dipole"); e;
        e = e->NextSiblingElement("dipole")) {
@@ -502,11 +523,44 @@ void Reader::readTrajectory(const Node& sc, Scenario& s) {
                     std::to_string(w.waypoints.size()));
       seg.path = w;
     }
+    if (seg.samples > kMaxSamples)
+      fail(n, std::to_string(seg.samples) + " samples exceed the bound " + std::to_string(kMaxSamples));
+    checkClearance(n, s, seg);
     s.segments.push_back(std::move(seg));
   }
+  std::size_t total = 0;
+  for (const auto& g : s.segments) total += g.samples;
+  if (total > kMaxSamples)
+    fail(traj, std::to_string(total) + " samples in all exceed the bound " + std::to_string(kMaxSamples));
   if (s.segments.empty())
     fail(traj, "no segments (expected <straight_pass>, <uniform_field_manoeuvre> or "
                "<waypoints>)");
+}
+
+// Every point of a segment's path keeps 1 m plus the array's extent from every dipole: closer,
+// the sensors would sit inside the source (the point-dipole model of §9 and the magnetometers'
+// range both fail). Checked on the straight pieces of the path exactly, not on samples.
+void Reader::checkClearance(const Node& n, const Scenario& s, const Segment& seg) const {
+  double extent = 0;
+  for (const auto& sensor : s.sensors) extent = std::max(extent, sensor.position.norm());
+  const double min_distance = extent + kMinDipoleClearanceM;
+  std::vector<std::pair<Vec3, Vec3>> pieces;
+  if (const auto* p = std::get_if<StraightPass>(&seg.path)) pieces.emplace_back(p->start, p->end);
+  else if (const auto* m = std::get_if<UniformFieldManoeuvre>(&seg.path)) pieces.emplace_back(m->centre, m->centre);
+  else if (const auto* w = std::get_if<WaypointPath>(&seg.path))
+    for (std::size_t i = 0; i + 1 < w->waypoints.size(); ++i)
+      pieces.emplace_back(w->waypoints[i].position, w->waypoints[i + 1].position);
+  for (std::size_t k = 0; k < s.environment.dipoles.size(); ++k) {
+    const Vec3& d = s.environment.dipoles[k].position;
+    for (const auto& [a, b] : pieces) {
+      const Vec3 ab = b - a;
+      const double t = ab.squaredNorm() > 0 ? std::clamp((d - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const double dist = (a + t * ab - d).norm();
+      if (!(dist >= min_distance))
+        fail(n, "path comes within " + fmt(dist) + " m of dipole[" + std::to_string(k + 1) + "] (minimum " +
+                    fmt(min_distance) + " m: 1 m beyond the array's extent)");
+    }
+  }
 }
 
 const Segment& Reader::segmentNamed(const Node& n, const Scenario& s,

@@ -117,10 +117,13 @@ double XmlConfig::number(const tinyxml2::XMLElement* e, const char* name, double
   return attr(e, name) ? number(e, name) : fallback;
 }
 
-long XmlConfig::integer(const tinyxml2::XMLElement* e, const char* name, long fallback) const {
+long XmlConfig::integer(const tinyxml2::XMLElement* e, const char* name, long fallback, long min, long max) const {
   if (!attr(e, name)) return fallback;
   const double v = number(e, name);
-  if (v != std::floor(v)) fail(e, std::string("attribute '") + name + "' must be an integer");
+  // Range before the cast: domain="4294967368" must not wrap to 72.
+  if (v != std::floor(v) || v < static_cast<double>(min) || v > static_cast<double>(max))
+    fail(e, std::string("attribute '") + name + "' must be an integer in " + std::to_string(min) + ".." +
+                std::to_string(max) + ", not '" + *attr(e, name) + "'");
   return static_cast<long>(v);
 }
 
@@ -140,7 +143,7 @@ ComponentConfig XmlConfig::common() const {
   c.type = requireAttr(r, "type");
   c.name = attr(r, "name").value_or(c.type);
   const auto* d = child(r, "dds", true);
-  c.domain = static_cast<int>(integer(d, "domain", 0));
+  c.domain = static_cast<int>(integer(d, "domain", 0, 0, 232));
   if (c.domain < 0 || c.domain > 232) fail(d, "domain must be in 0..232");
   c.qos_file = c.resolvePath(requireAttr(d, "qos_file"));
   c.participant_profile = attr(d, "participant_profile").value_or(c.participant_profile);
@@ -154,7 +157,11 @@ ComponentConfig XmlConfig::common() const {
     }
     c.topics[role] = TopicSettings{attr(t, "name").value_or(""), attr(t, "profile").value_or("")};
   }
-  if (const auto* s = child(r, "status", false)) c.status_period_ms = static_cast<int>(integer(s, "period_ms", 1000));
+  if (const auto* sec = child(r, "security", false)) {  // DDS Security (deploy/security/README.md)
+    c.security_dir = c.resolvePath(requireAttr(sec, "dir"));
+    c.security_identity = attr(sec, "identity").value_or("");
+  }
+  if (const auto* s = child(r, "status", false)) c.status_period_ms = static_cast<int>(integer(s, "period_ms", 1000, 1, 3600000));
   if (c.status_period_ms <= 0) fail(child(r, "status", true), "period_ms must be positive");
   if (const auto* l = child(r, "log", false)) {
     c.log_level = attr(l, "level").value_or("info");
@@ -183,7 +190,7 @@ void XmlConfig::refuseUnread() const {
 
 ArraySettings readArray(const XmlConfig& xml, const tinyxml2::XMLElement* a, const ComponentConfig& common) {
   ArraySettings s;
-  const long id = xml.integer(a, "id", 1);
+  const long id = xml.integer(a, "id", 1, 0, 4294967295L);
   if (id < 0 || id > static_cast<long>(UINT32_MAX)) xml.fail(a, "id must be in 0..4294967295");
   s.id = static_cast<std::uint32_t>(id);
   if (auto sc = xml.attr(a, "scenario")) {
@@ -229,6 +236,8 @@ std::string CommandLine::help() const {
     << "  --qos FILE           Fast DDS XML profile file\n"
     << "  --participant-profile NAME  participant profile in that file (e.g. magtensor_participant_loopback)\n"
     << "  --log-level LEVEL    debug, info, warn or error\n"
+    << "  --security-dir DIR   DDS Security material (deploy/security/make-security.sh); turns security on\n"
+    << "  --security-identity NAME  identity in DIR (default: the component name)\n"
     << "  --help               this text\n";
   if (!options_.empty()) {
     s << "\n" << program_ << " options (override the config):\n";
@@ -258,6 +267,8 @@ bool CommandLine::parse(int argc, char** argv) {
     else if (a == "--qos") qos_file = value();
     else if (a == "--participant-profile") participant_profile = value();
     else if (a == "--log-level") log_level = value();
+    else if (a == "--security-dir") security_dir = value();
+    else if (a == "--security-identity") security_identity = value();
     else if (a == "--domain") {
       const double d = parseNumber(value(), "--domain");
       if (d < 0 || d > 232 || d != std::floor(d)) throw ConfigError("--domain must be an integer in 0..232");
@@ -282,6 +293,8 @@ void CommandLine::applyCommon(ComponentConfig& c) const {
   if (domain) c.domain = *domain;
   if (qos_file) c.qos_file = *qos_file;
   if (participant_profile) c.participant_profile = *participant_profile;
+  if (security_dir) c.security_dir = *security_dir;
+  if (security_identity) c.security_identity = *security_identity;
   if (log_level) {
     try {
       parseLogLevel(*log_level);
