@@ -12,7 +12,7 @@ function(magtensor_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-foreach(dir core scenario identification localisation eval components multiprocess bench)
+foreach(dir core scenario identification localisation eval components multiprocess bench security)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -47,6 +47,18 @@
       </rtps>
     </participant>
 
+    <!-- UDPv4 on 127.0.0.1 only, no shared memory: every message crosses loopback as a packet,
+         so a capture sees all traffic (the DDS Security capture test, tests/security). -->
+    <participant profile_name="magtensor_participant_loopback_udp">
+      <rtps>
+        <name>magtensor</name>
+        <userTransports>
+          <transport_id>magtensor_loopback_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <!-- Raw array samples, navigation and truth at 10 Hz. RELIABLE: identification and the sequence-complete tensor stream need every sample. KEEP_LAST 100: 10 s of samples at 10 Hz, enough to repair losses and to ride out a busy subscriber. Deadline 0.25 s = 2.5 sample periods: a stalled source is reported within three missed samples. -->
     <data_writer profile_name="sensor_10hz">
       <topic>

@@ -1,5 +1,8 @@
 #include "magtensor/dds/participant.hpp"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <set>
 
 #include "magtensor/dds/log.hpp"
@@ -21,10 +24,43 @@ void loadQosProfiles(const std::string& path) {
   infoLog("qos_profiles_loaded").kv("file", path);
 }
 
-Participant::Participant(int domain_id, const std::string& profile, const std::string& component_name)
+std::vector<std::pair<std::string, std::string>> securityProperties(const ComponentConfig& c) {
+  if (c.security_dir.empty()) return {};
+  const std::string id = c.security_identity.empty() ? c.name : c.security_identity;
+  auto file = [&](const std::string& rel) {
+    const std::string path = std::filesystem::absolute(std::filesystem::path(c.security_dir) / rel).string();
+    if (::access(path.c_str(), R_OK) != 0)
+      throw DdsError("DDS Security: '" + path + "' missing or unreadable (identity '" + id +
+                     "'; make it with deploy/security/make-security.sh)");
+    return "file://" + path;
+  };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {auth + "identity_ca", file("ca.pem")},
+      {auth + "identity_certificate", file("identities/" + id + ".pem")},
+      {auth + "private_key", file("identities/" + id + ".key")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", file("ca.pem")},
+      {access + "governance", file("governance.p7s")},
+      {access + "permissions", file("permissions/" + id + ".p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
+
+Participant::Participant(int domain_id, const std::string& profile, const std::string& component_name,
+                         const std::vector<std::pair<std::string, std::string>>& properties)
     : domain_id_(domain_id), component_(component_name) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant_with_profile(domain_id, profile);
+  if (properties.empty()) {
+    participant_ = factory->create_participant_with_profile(domain_id, profile);
+  } else {
+    fdds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("participant profile '" + profile + "' not found");
+    for (const auto& [k, v] : properties) qos.properties().properties().emplace_back(k, v);
+    participant_ = factory->create_participant(domain_id, qos);
+  }
   if (participant_ == nullptr)
     throw DdsError("cannot create a DomainParticipant in domain " + std::to_string(domain_id) +
                    " from profile '" + profile + "'");
@@ -36,12 +72,13 @@ Participant::Participant(int domain_id, const std::string& profile, const std::s
     throw DdsError("cannot create the publisher/subscriber of the participant in domain " +
                    std::to_string(domain_id));
   }
-  infoLog("participant_created").kv("domain", domain_id).kv("profile", profile);
+  infoLog("participant_created").kv("domain", domain_id).kv("profile", profile)
+      .kv("security", properties.empty() ? "off" : "on");
 }
 
 Participant::Participant(const ComponentConfig& common)
     : Participant((loadQosProfiles(common.qos_file), common.domain), common.participant_profile,
-                  common.name) {}
+                  common.name, securityProperties(common)) {}
 
 Participant::~Participant() {
   // Publishers/Subscribers (writers, readers) are gone by now: they are declared after us.

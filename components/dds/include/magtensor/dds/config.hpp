@@ -50,6 +50,10 @@ struct ComponentConfig {
   std::map<std::string, TopicSettings> topics;  // overrides by role
   int status_period_ms = 1000;
   std::string log_level = "info";
+  // DDS Security: on when security_dir is set (<security dir="" identity=""/>, --security-dir).
+  // The identity (default: name) selects identities/<id>.pem/.key and permissions/<id>.p7s.
+  std::string security_dir;
+  std::string security_identity;
 
   TopicSettings topic(const std::string& role) const;  // override or default
   std::string resolvePath(const std::string& path) const;
@@ -70,7 +74,9 @@ class XmlConfig {
   std::string requireAttr(const tinyxml2::XMLElement* e, const char* name) const;
   double number(const tinyxml2::XMLElement* e, const char* name) const;  // required, finite
   double number(const tinyxml2::XMLElement* e, const char* name, double fallback) const;
-  long integer(const tinyxml2::XMLElement* e, const char* name, long fallback) const;
+  // An integer attribute in [min, max] (default: the int range, so a cast to int never wraps).
+  long integer(const tinyxml2::XMLElement* e, const char* name, long fallback, long min = -2147483647L - 1,
+               long max = 2147483647L) const;
   bool boolean(const tinyxml2::XMLElement* e, const char* name, bool fallback) const;
 
   ComponentConfig common() const;
@@ -112,7 +118,7 @@ class CommandLine {
 
   // Values of the common options (empty/unset when not given).
   std::string config_file;
-  std::optional<std::string> name, qos_file, participant_profile, log_level;
+  std::optional<std::string> name, qos_file, participant_profile, log_level, security_dir, security_identity;
   std::optional<int> domain;
   void applyCommon(ComponentConfig& c) const;
 
@@ -127,4 +133,14 @@ class CommandLine {
 
 double parseNumber(const std::string& text, const std::string& what);  // throws naming `what`
 
+}  // namespace magtensor::dds
+
+#include "magtensor/core/calibration_check.hpp"
+namespace magtensor::dds {
+// <calibration_check margin="3" e_max="" f_max_nT_per_m="" m_deviation_max="" offset_max_nT=""
+//   condition_max="" residual_max="" version_future_ms=""/> (optional child of the component
+// element). Limits derive from `ranges` (margin × the bounds they imply) when given; explicit
+// attributes override. Defined in calibration_intake.cpp.
+CalibrationLimits readCalibrationLimits(const XmlConfig& xml, const tinyxml2::XMLElement* component,
+                                        const SensorVectors& positions, const std::optional<ErrorRanges>& ranges);
 }  // namespace magtensor::dds

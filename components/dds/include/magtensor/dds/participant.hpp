@@ -12,6 +12,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
@@ -43,9 +44,16 @@ class DdsError : public std::runtime_error {
 // file when the parser refuses it. Loading the same file twice is harmless.
 void loadQosProfiles(const std::string& path);
 
+// DDS Security properties (PKI-DH, Access-Permissions, AES-GCM-GMAC) for a component whose
+// config names a security directory; empty when security is off. Throws DdsError naming a
+// missing file. Layout: deploy/security/make-security.sh.
+std::vector<std::pair<std::string, std::string>> securityProperties(const ComponentConfig& common);
+
 class Participant {
  public:
-  Participant(int domain_id, const std::string& profile, const std::string& component_name);
+  // `properties` are added to the profile's (e.g. securityProperties()).
+  Participant(int domain_id, const std::string& profile, const std::string& component_name,
+              const std::vector<std::pair<std::string, std::string>>& properties = {});
   // A component's participant: loads its QoS file, then creates the participant from its
   // participant profile in its domain.
   explicit Participant(const ComponentConfig& common);

@@ -1,0 +1,23 @@
+# Issue 10: calibration checks, hardened inputs, DDS Security deployment mode.
+magtensor_add_gtest(calibration_check_test SOURCES calibration_check_test.cpp
+  LIBS magtensor_dds LABELS security)
+magtensor_add_gtest(input_hardening_test SOURCES input_hardening_test.cpp
+  LIBS magtensor_acquisition_logic magtensor_compensation_logic LABELS security)
+add_executable(magtensor-test-inject inject_main.cpp)
+target_link_libraries(magtensor-test-inject PRIVATE magtensor_dds)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(security_cases
+  secured_pipeline 171
+  calibration_attacks 173
+  capture 174  # capture uses 174 and 175
+  calibration_persisted 176)
+while(security_cases)
+  list(POP_FRONT security_cases name domain)
+  add_test(NAME security.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_security.py ${name}
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain ${domain}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(security.${name} PROPERTIES TIMEOUT 400 LABELS "security;multiprocess")
+endwhile()
+magtensor_add_gtest(calibration_store_test SOURCES calibration_store_test.cpp LIBS magtensor_dds LABELS security)
+magtensor_add_gtest(scenario_bounds_test SOURCES scenario_bounds_test.cpp LIBS magtensor_scenario LABELS security)

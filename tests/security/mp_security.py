@@ -1,0 +1,298 @@
+#!/usr/bin/env python3
+"""DDS Security deployment mode and calibration attacks, with the real processes (issue 10).
+
+usage: mp_security.py CASE --bin DIR --source DIR --domain N --work DIR
+
+Cases:
+  secured_pipeline   the pipeline with every process authenticated, encrypted and access-controlled
+                     works end to end; a participant of another CA and one without security receive
+                     nothing and inject nothing; a valid participant without the calibration
+                     permission cannot create a calibration writer, and the calibration in use stays.
+  capture            in a network namespace of its own, a tcpdump capture of the secured pipeline
+                     (UDP on loopback only) holds none of the tensor or E/F values; the same capture
+                     without security does (so the search is shown to work).
+  calibration_attacks without security: the injected calibrations of issue 10 (E = 1e300, kind
+                     none/unknown, version 2^64-1) are refused, counted and never applied; the
+                     recorder does not abort on an unknown kind; a legitimate calibration still wins.
+The harness (tests/multiprocess/mp_harness.py) waits on conditions and cleans up processes and
+shared memory even on failure.
+"""
+import argparse
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import time
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(here, "..", "..", "components", "tools"))
+from magtensor_launch import LaunchError as TestFailure, Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
+
+
+def make_material(s, out, *ids):
+    script = os.path.join(s.src, "deploy", "security", "make-security.sh")
+    r = subprocess.run(["bash", script, out, *ids], capture_output=True, text=True, timeout=120)
+    check(r.returncode == 0, f"make-security.sh failed: {r.stderr}")
+    return out
+
+
+def secure(s, d, identity=None):
+    return ["--security-dir", d] + (["--security-identity", identity] if identity else [])
+
+
+def inject(s, name, *extra):
+    return s.start(name, "magtensor-test-inject", os.path.join(here, "inject.xml"), *extra)
+
+
+def start_inject(s, name, *extra):
+    args = [os.path.join(s.bin, "magtensor-test-inject"), "--config", os.path.join(here, "inject.xml"),
+            "--domain", s.domain, *extra]
+    p = Proc(name, args, s.work)
+    s.procs.append(p)
+    return p
+
+
+def pipeline(s, sec, profile=None, recorder_extra=()):
+    """compensation + identification + recorder, then one acquisition run; returns (procs, json)."""
+    prof = ["--participant-profile", profile] if profile else []
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *sec("compensation"), *prof)
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml",
+                    *sec("identification-uniform-field"), *prof)
+    rec = s.recorder("recorder", "--timeout-ms", "90000", *sec("recorder"), *prof, *recorder_extra)
+    rec.wait_log(r"event=tensor_writer_matched", 40)
+    comp.wait_log(r"event=state state=running", 40)
+    ident.wait_log(r"event=identifier_ready", 40)
+    return comp, ident, rec
+
+
+def run_acquisition(s, sec, name="acquisition", profile=None):
+    prof = ["--participant-profile", profile] if profile else []
+    acq = s.acquisition(name, "--wait-readers", "2", *sec("acquisition"), *prof)
+    rc = acq.wait_exit(120)
+    check(rc == 0, f"{name} exited with {rc}; log {acq.log_path}")
+
+
+def case_secured_pipeline(s):
+    sec_dir = make_material(s, os.path.join(s.work, "sec"), "acquisition:acquisition", "compensation:compensation",
+                            "identification-uniform-field:identifier", "recorder:observer", "observer:observer")
+    other_ca = make_material(s, os.path.join(s.work, "other-ca"), "intruder:identifier", "recorder:observer")
+    sec = lambda ident: secure(s, sec_dir, ident)  # noqa: E731
+    comp, ident, rec = pipeline(s, sec)
+    # Eavesdroppers started before the data flows: one of another CA, one without security.
+    spy_ca = s.start("spy-other-ca", "magtensor-recorder", "recorder.xml", "--timeout-ms", "15000",
+                     *secure(s, other_ca, "recorder"))
+    spy_plain = s.start("spy-plain", "magtensor-recorder", "recorder.xml", "--timeout-ms", "15000")
+    run_acquisition(s, sec)
+    check(rec.wait_exit(90) == 0, f"recorder failed; log {rec.log_path}")
+    j = rec.json()
+    check(j["met"] and j["missing"] == 0 and j["distinct_sequences"] == 650,
+          f"secured pipeline incomplete: {j['distinct_sequences']} of 650")
+    versions = [int(k) for k in j["versions"] if k != "0"]
+    check(len(versions) == 1, f"expected one calibration: {j['versions']}")
+    in_use = versions[0]
+    check(j["score"]["dds"]["residual_percent"] < 1.0, f"secured pipeline residual {j['score']['dds']}")
+    for spy in (spy_ca, spy_plain):
+        spy.wait_exit(60)
+        js = spy.json()
+        check(js["tensors"] == 0 and not js["calibrations"], f"{spy.name} received data: {js}")
+    # Injection attempts while the compensator runs.
+    for name, extra in (("inject-other-ca", secure(s, other_ca, "intruder")), ("inject-plain", [])):
+        p = start_inject(s, name, "--match-wait-ms", "6000", *extra)
+        check(p.wait_exit(60) == 0, f"{name} failed to run; log {p.log_path}")
+        check(p.json()["matched"] == 0, f"{name} matched a reader: {p.stdout}")
+    # A valid participant without the calibration permission cannot even create the writer.
+    p = start_inject(s, "inject-no-permission", "--match-wait-ms", "3000", *secure(s, sec_dir, "observer"))
+    rc = p.wait_exit(60)
+    check(rc != 0, f"an observer identity created a calibration writer (rc {rc})")
+    p.wait_log(r"level=error", 5)
+    # The calibration in use did not change: the compensator applied exactly one.
+    applied = [l for l in comp.lines if "event=calibration_applied" in l]
+    check(len(applied) == 1 and f"version={in_use} " in applied[0], f"compensator applied: {applied}")
+    check(not any("intruder" in l or "injected" in l for l in comp.lines), "an injected calibration reached the compensator")
+    # A second run (identifier stopped, so no new calibration): still the legitimate calibration
+    # on every tensor.
+    check(ident.stop() == 0, "identification did not stop cleanly")
+    rec2 = s.recorder("recorder-2", "--timeout-ms", "90000", *sec("recorder"))
+    rec2.wait_log(r"event=tensor_writer_matched", 40)
+    run_acquisition(s, sec, "acquisition-2")
+    check(rec2.wait_exit(90) == 0, "recorder-2 failed")
+    j2 = rec2.json()
+    check(j2["versions"] == {str(in_use): 650}, f"after the attacks: {j2['versions']}")
+    check(comp.stop() == 0, f"compensation did not stop cleanly; log {comp.log_path}")
+    print(f"secured pipeline 650/650 twice with calibration {in_use}; other-CA and plain participants "
+          f"received 0 and matched 0; observer identity refused a calibration writer")
+
+
+def doubles_in(values):
+    return [struct.pack("<d", float(v)) for v in values if float(v) != 0.0]
+
+
+def capture_run(s, tag, sec_dir):
+    """One pipeline run over UDP loopback under tcpdump; returns (pcap bytes, needles, hits)."""
+    pcap = os.path.join(s.work, f"{tag}.pcap")
+    sec = (lambda ident: secure(s, sec_dir, ident)) if sec_dir else (lambda ident: [])  # noqa: E731
+    dump = subprocess.Popen(["tcpdump", "-i", "lo", "-U", "-n", "-s", "0", "-w", pcap, "udp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 10
+        while not os.path.exists(pcap) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        check(os.path.exists(pcap), "tcpdump did not start")
+        rec_csv = os.path.join(s.work, f"{tag}-tensors.csv")
+        comp, ident, rec = pipeline(s, sec, "magtensor_participant_loopback_udp",
+                                    ("--out", rec_csv, "--linger-ms", "3000"))
+        run_acquisition(s, sec, f"acquisition-{tag}", "magtensor_participant_loopback_udp")
+        check(rec.wait_exit(90) == 0, f"recorder ({tag}) failed; log {rec.log_path}")
+        j = rec.json()
+        check(j["met"], f"{tag}: pipeline incomplete {j['distinct_sequences']}")
+        for p in (comp, ident):
+            p.stop()
+        s.procs = [p for p in s.procs if p.p.poll() is None]
+    finally:
+        time.sleep(0.5)
+        dump.terminate()
+        dump.wait(10)
+    with open(pcap, "rb") as f:
+        data = f.read()
+    check(j["calibrations"], f"{tag}: the recorder received no calibration")
+    cal = j["calibrations"][0]
+    needles = doubles_in(cal["e"] + cal["f"])
+    with open(rec_csv) as f:
+        rows = [l.split(",") for l in f.read().splitlines()[1:]]
+    tensor_values = [x for r in rows[-50:] for x in r[5:23]]  # G' and Ĝ of 50 compensated tensors
+    tensor_needles = doubles_in(tensor_values)
+    return data, sum(n in data for n in needles), len(needles), sum(n in data for n in tensor_needles), len(tensor_needles)
+
+
+def case_capture(s):
+    # Our own network namespace (loopback only): the capture sees nothing but this test.
+    if os.environ.get("MAGTENSOR_IN_NETNS") != "1":
+        env = dict(os.environ, MAGTENSOR_IN_NETNS="1")
+        pre = ["unshare", "-n"] if os.geteuid() == 0 else ["unshare", "-r", "-n"]
+        cmd = pre + ["sh", "-c", 'ip link set lo up && exec "$@"', "sh", sys.executable, *sys.argv]
+        r = subprocess.run(cmd, env=env, timeout=600)
+        if r.returncode != 0:
+            raise TestFailure(f"capture case in its own network namespace failed (rc {r.returncode})")
+        print("capture case passed in its own network namespace")
+        return
+    check(shutil.which("tcpdump") is not None, "tcpdump is not installed (deploy/setup.sh installs it)")
+    sec_dir = make_material(s, os.path.join(s.work, "sec"), "acquisition:acquisition", "compensation:compensation",
+                            "identification-uniform-field:identifier", "recorder:observer")
+    data, hit_cal, n_cal, hit_t, n_t = capture_run(s, "plain", None)
+    check(len(data) > 100000 and hit_cal >= n_cal // 2 and hit_t >= n_t // 2,
+          f"control: the unsecured capture ({len(data)} bytes) should show the values: "
+          f"E/F {hit_cal}/{n_cal}, tensors {hit_t}/{n_t}")
+    control = f"unsecured capture ({len(data)} bytes) holds {hit_cal}/{n_cal} E/F and {hit_t}/{n_t} tensor values"
+    s.domain = str(int(s.domain) + 1)
+    data, hit_cal, n_cal, hit_t, n_t = capture_run(s, "secure", sec_dir)
+    check(len(data) > 100000, f"secured capture too small ({len(data)} bytes): nothing captured?")
+    check(hit_cal == 0 and hit_t == 0, f"plaintext in the secured capture: E/F {hit_cal}/{n_cal}, tensors {hit_t}/{n_t}")
+    print(f"{control}; secured capture ({len(data)} bytes) holds 0 of {n_cal} E/F "
+          f"and 0 of {n_t} tensor values")
+
+
+def case_calibration_attacks(s):
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    rec = s.recorder("recorder", "--timeout-ms", "90000")
+    rec.wait_log(r"event=tensor_writer_matched", 40)
+    comp.wait_log(r"event=state state=running", 40)
+    attacks = [("huge-e", ["--e", "1e300"], "calibration_out_of_bounds"),
+               ("kind-none", ["--kind", "0"], "calibration_kind"),
+               ("kind-unknown", ["--kind", "7"], "calibration_kind"),
+               ("version-max", ["--version", "max"], "calibration_version")]
+    for name, extra, reason in attacks:
+        mark = len(comp.lines)
+        p = start_inject(s, name, "--match-wait-ms", "10000", "--readers", "2", *extra)
+        check(p.wait_exit(60) == 0 and p.json()["matched"] >= 2, f"{name}: injector did not reach the readers")
+        comp.wait_log(rf"event=calibration_rejected reason={reason} ", 20, mark)
+    check(not any("event=calibration_applied" in l for l in comp.lines), "an injected calibration was applied")
+    check(rec.p.poll() is None, f"the recorder died on an injected calibration; log {rec.log_path}")
+    # A legitimate identifier still gets its calibration in (the 2^64-1 lock-out is gone).
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
+    ident.wait_log(r"event=identifier_ready", 40)
+    acq = s.acquisition("acquisition", "--wait-readers", "2")
+    check(acq.wait_exit(120) == 0, "acquisition failed")
+    m, _ = comp.wait_log(r"event=calibration_applied version=(\d+) method=uniform-field", 30)
+    check(rec.wait_exit(90) == 0, f"recorder failed; log {rec.log_path}")
+    j = rec.json()
+    check(j["met"] and str(m.group(1)) in j["versions"], f"legitimate calibration not used: {j['versions']}")
+    for p in (comp, ident):
+        check(p.stop() == 0, f"{p.name} did not stop cleanly")
+    print(f"4 injected calibrations refused with their reasons; recorder alive; legitimate version {m.group(1)} applied")
+
+
+def case_calibration_persisted(s):
+    state = os.path.join(s.work, "compensation.state")
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", "--state-file", state)
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
+    comp.wait_log(r"event=calibration_state_absent", 40)
+    ident.wait_log(r"event=identifier_ready", 40)
+    acq = s.acquisition("acquisition-1", "--wait-readers", "2")
+    check(acq.wait_exit(120) == 0, "acquisition-1 failed")
+    version = comp.wait_log(r"event=calibration_applied version=(\d+) ", 30)[0].group(1)
+    check(os.path.exists(state), "no state file written")
+    # Every process stops; only the compensator comes back, no identifier anywhere.
+    for p in (comp, ident):
+        check(p.stop() == 0, f"{p.name} did not stop cleanly")
+    comp2 = s.start("compensation-2", "magtensor-compensation", "compensation.xml", "--state-file", state)
+    comp2.wait_log(rf"event=calibration_restored version={version} ", 40)
+    rec = s.recorder("recorder", "--timeout-ms", "90000")
+    rec.wait_log(r"event=tensor_writer_matched", 40)
+    acq2 = s.acquisition("acquisition-2", "--wait-readers", "1")
+    check(acq2.wait_exit(120) == 0, "acquisition-2 failed")
+    check(rec.wait_exit(90) == 0, f"recorder failed; log {rec.log_path}")
+    j = rec.json()
+    check(j["versions"] == {version: 650}, f"restarted without an identifier: {j['versions']}")
+    check(comp2.stop() == 0, "compensation-2 did not stop cleanly")
+    # A corrupt file is refused with a reason; the compensator starts uncalibrated.
+    with open(state, "r+b") as f:
+        f.seek(-10, 2)
+        b = f.read(1)
+        f.seek(-10, 2)
+        f.write(bytes([b[0] ^ 0x55]))
+    comp3 = s.start("compensation-3", "magtensor-compensation", "compensation.xml", "--state-file", state)
+    comp3.wait_log(r"event=calibration_state_refused .*checksum", 40)
+    comp3.wait_log(r"event=state state=running", 20)
+    check(not any("event=calibration_restored" in l for l in comp3.lines), "a corrupt file was applied")
+    check(comp3.stop() == 0, "compensation-3 did not stop cleanly")
+    print(f"restarted compensator resumed with version {version} (650/650) without an identifier; corrupt file refused")
+
+
+CASES = {"calibration_persisted": case_calibration_persisted,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
+         "calibration_attacks": case_calibration_attacks}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case", choices=sorted(CASES))
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--domain", type=int, required=True)
+    ap.add_argument("--work", required=True)
+    opts = ap.parse_args()
+    if os.path.exists(opts.work) and os.environ.get("MAGTENSOR_IN_NETNS") != "1":
+        shutil.rmtree(opts.work)
+    s = mp_harness.Session(opts)
+    failure = None
+    try:
+        CASES[opts.case](s)
+    except TestFailure as e:
+        failure = str(e)
+    except Exception as e:  # harness bug: still clean up
+        import traceback
+        traceback.print_exc()
+        failure = f"{type(e).__name__}: {e}"
+    problems = s.cleanup()
+    if failure:
+        print("FAILED:", failure)
+    for p in problems:
+        print("FAILED:", p)
+    return 1 if failure or problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
