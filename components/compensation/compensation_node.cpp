@@ -5,6 +5,7 @@
 
 #include "calibrationPubSubTypes.h"
 #include "magtensor/dds/calibration_intake.hpp"
+#include "magtensor/dds/calibration_store.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -25,6 +26,9 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
                        "every raw sample with the newest calibration; publishes tensors.");
   std::optional<std::string> array_id;
   cli.add("--array-id", "N", "array served (overrides <array id>)", [&](const std::string& v) { array_id = v; });
+  std::optional<std::string> state_file;
+  cli.add("--state-file", "FILE", "keep the calibration in use in FILE and resume with it at start",
+          [&](const std::string& v) { state_file = v; });
   if (!cli.parse(argc, argv)) return std::nullopt;
   dds::XmlConfig xml(cli.config_file, "compensation");
   CompensationConfig c;
@@ -32,7 +36,17 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   cli.applyCommon(c.common);
   const auto* e = xml.child(xml.root(), "compensation", true);
   c.array = dds::readArray(xml, xml.child(e, "array", true), c.common);
-  if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50));
+  if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50, 1, 100000));
+  c.calibration_limits = dds::readCalibrationLimits(
+      xml, e, c.array.positions,
+      c.array.scenario ? std::optional<ErrorRanges>(c.array.scenario->error_ranges) : std::nullopt);
+  if (const auto* st = xml.child(e, "state", false)) c.state_file = c.common.resolvePath(xml.requireAttr(st, "file"));
+  if (state_file) c.state_file = *state_file;
+  if (const auto* f = xml.child(e, "full_scale", false)) {
+    c.full_scale.field_nT = xml.number(f, "field_nT", c.full_scale.field_nT);
+    c.full_scale.gradient_nT_per_m = xml.number(f, "gradient_nT_per_m", c.full_scale.gradient_nT_per_m);
+    if (!(c.full_scale.field_nT > 0) || !(c.full_scale.gradient_nT_per_m > 0)) xml.fail(f, "full scales must be positive");
+  }
   if (array_id) {
     const double id = dds::parseNumber(*array_id, "--array-id");
     if (id < 0 || id > UINT32_MAX || id != std::floor(id))
@@ -74,7 +88,7 @@ struct CompensationNode::Impl {
   using Item = std::variant<m::RawArraySample, m::Calibration>;
   explicit Impl(CompensationConfig c)
       : config(std::move(c)),
-        logic(config.array.id, Tetrahedron(config.array.positions)),
+        logic(config.array.id, Tetrahedron(config.array.positions), config.full_scale),
         participant(config.common),
         tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters),
@@ -91,6 +105,41 @@ struct CompensationNode::Impl {
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
   dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType> raw_reader;
+
+  // The calibration kept on disk: checked like one from the topic; a refused file means
+  // starting uncalibrated, with the reason logged.
+  void restore() {
+    auto loaded = dds::loadCalibrationFile(config.state_file);
+    if (!loaded) {
+      dds::infoLog("calibration_state_absent").kv("file", config.state_file);
+      return;
+    }
+    if (auto* why = std::get_if<std::string>(&*loaded)) {
+      counters.rejected("calibration_state_refused");
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file).kv("detail", *why);
+      return;
+    }
+    const auto& message = std::get<m::Calibration>(*loaded);
+    const auto taken = dds::takeCalibration(message, config.calibration_limits, counters,
+                                            [&](const Calibration& x, std::uint32_t id) { return logic.offer(x, id); });
+    if (!taken) {
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file).kv("detail", "failed the calibration check");
+      return;
+    }
+    dds::infoLog("calibration_restored").kv("version", taken->version).kv("method", taken->method)
+        .kv("identifier", message.identifier().to_string()).kv("file", config.state_file);
+    status.setState(dds::ComponentState::Running,
+                    "calibration " + std::to_string(taken->version) + " (" + taken->method + ", restored)");
+  }
+  void persist(const m::Calibration& message) {
+    if (config.state_file.empty()) return;
+    try {
+      dds::saveCalibrationFile(config.state_file, message);
+    } catch (const std::exception& e) {
+      counters.rejected("calibration_state_write_failed");
+      dds::errorLog("calibration_state_write_failed").kv("detail", e.what());
+    }
+  }
 };
 
 CompensationNode::CompensationNode(CompensationConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
@@ -101,6 +150,7 @@ CompensationNode::~CompensationNode() {
 int CompensationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration");
+  if (!I.config.state_file.empty()) I.restore();
   std::uint64_t published = 0;
   while (!dds::Shutdown::requested()) {
     I.status.tick();
@@ -108,13 +158,14 @@ int CompensationNode::run() {
     if (!item) continue;
     if (auto* cal = std::get_if<m::Calibration>(&*item)) {
       const auto taken = dds::takeCalibration(
-          *cal, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offer(x, id); });
+          *cal, I.config.calibration_limits, I.counters, [&](const Calibration& x, std::uint32_t id) { return I.logic.offer(x, id); });
       if (taken) {
         const Calibration& c = *taken;
         dds::infoLog("calibration_applied").kv("version", c.version).kv("method", c.method)
             .kv("kind", toString(c.kind)).kv("identifier", cal->identifier().to_string()).kv("rank", c.rank);
         I.status.setState(dds::ComponentState::Running,
                           "calibration " + std::to_string(c.version) + " (" + c.method + ")");
+        I.persist(*cal);
       }
       continue;
     }

@@ -12,6 +12,9 @@ struct CompensationConfig {
   dds::ComponentConfig common;
   dds::ArraySettings array;
   int flow_window = 50;  // tensors between waits for reader acknowledgments
+  CalibrationLimits calibration_limits;  // what a received calibration is checked against
+  FullScale full_scale;                  // readings/outputs beyond it are refused
+  std::string state_file;  // calibration in use kept here (<state file=""/>, --state-file); "" = off
 };
 
 std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv);

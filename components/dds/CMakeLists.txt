@@ -9,8 +9,10 @@ add_library(magtensor_dds
   src/config.cpp
   src/status.cpp
   src/convert.cpp
+  src/calibration_intake.cpp
+  src/calibration_store.cpp
   src/process.cpp
 )
 target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_scenario magtensor_core
+target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_identification magtensor_scenario magtensor_core
   tinyxml2::tinyxml2 fastrtps fastcdr Threads::Threads)
