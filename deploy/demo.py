@@ -24,7 +24,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(SOURCE, "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+from magtensor_launch import (LaunchError, Proc, check, clean_stale_shm, safe_output_dir,  # noqa: E402
+                              shm_files, stop_and_clean)
 
 ALL_METHODS = ["seed-constraints", "uniform-field", "joint", "sensor-level", "reference-magnetometer", "ga"]
 
@@ -36,12 +37,13 @@ def main():
     ap.add_argument("--pace", default="fast", choices=["fast", "real-time"],
                     help="fast: as fast as the readers acknowledge; real-time: at the scenario rate (65 s a run)")
     ap.add_argument("--domain", type=int, default=42)
-    ap.add_argument("--out", default=os.path.join("/tmp", "magtensor-demo"))
+    ap.add_argument("--out", default=None, help="output folder (default: a fresh /tmp/magtensor-demo-XXXX)")
     o = ap.parse_args()
     bin_dir = os.path.join(o.build, "bin")
     cfg = os.path.join(SOURCE, "deploy", "config")
     scenario = os.path.join(SOURCE, "deploy", "scenarios", "paper.xml")
-    os.makedirs(o.out, exist_ok=True)
+    o.out = safe_output_dir(o.out, "magtensor-demo-")
+    print(clean_stale_shm())
     methods = [m for m in o.methods.split(",") if m]
     run_timeout = 30 if o.pace == "fast" else 120
     shm_before = shm_files()

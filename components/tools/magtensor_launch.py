@@ -40,7 +40,8 @@ class Proc:
         self.lines = []
         self.cond = threading.Condition()
         self.log_path = os.path.join(workdir, name + ".log")
-        self.log = open(self.log_path, "w")
+        # Never through a planted symlink (a compensation.log -> victim overwrote the victim).
+        self.log = os.fdopen(os.open(self.log_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o644), "w")
         self.p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.stdout = ""
         self.shm_seen = set()  # Fast DDS shared-memory files this process mapped
@@ -118,6 +119,31 @@ class Proc:
             return json.loads(self.stdout.strip().splitlines()[-1])
         except Exception:
             raise LaunchError(f"{self.name}: no JSON summary on stdout: {self.stdout!r}")
+
+
+def clean_stale_shm():
+    """Removes Fast DDS shared-memory segments of dead processes (`fastdds shm clean`, from
+    fastdds-tools; it leaves segments of live processes alone). Returns a message."""
+    try:
+        r = subprocess.run(["fastdds", "shm", "clean"], capture_output=True, text=True, timeout=60)
+        return (r.stdout + r.stderr).strip() or "fastdds shm clean: done"
+    except (OSError, subprocess.TimeoutExpired) as e:
+        return f"fastdds shm clean not run: {e}"
+
+
+def safe_output_dir(path=None, prefix="magtensor-"):
+    """An output folder: a fresh one (mkdtemp) when `path` is None; otherwise `path`, created if
+    missing and refused if it is a symlink or owned by another user."""
+    import tempfile
+    if path is None:
+        return tempfile.mkdtemp(prefix=prefix)
+    if os.path.islink(path):
+        raise LaunchError(f"output folder {path} is a symlink; refusing")
+    os.makedirs(path, mode=0o755, exist_ok=True)
+    st = os.lstat(path)
+    if st.st_uid != os.getuid():
+        raise LaunchError(f"output folder {path} belongs to uid {st.st_uid}, not to us; refusing")
+    return path
 
 
 def shm_files():
