@@ -11,6 +11,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# libFuzzer + ASan/UBSan sub-build (clang only; tests/fuzz/run.sh makes it): the main build stays gcc.
+option(MAGTENSOR_FUZZ "build the libFuzzer targets with ASan/UBSan (clang)" OFF)
+if(MAGTENSOR_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Debian 12 packages only (README lists them); nothing is fetched at build time.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -32,7 +39,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
 endif()
 add_subdirectory(components)
 
-include(CTest)
-if(BUILD_TESTING)
-  add_subdirectory(tests)
+if(MAGTENSOR_FUZZ)
+  add_subdirectory(tests/fuzz)
+else()
+  include(CTest)
+  if(BUILD_TESTING)
+    add_subdirectory(tests)
+  endif()
 endif()

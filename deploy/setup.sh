@@ -23,6 +23,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   iproute2 procps
   openssl tcpdump util-linux
+  clang-14 libclang-rt-14-dev
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

@@ -89,10 +89,13 @@ std::size_t writeJson(const EvalReport& report, std::ostream& out) {
     w.endObject();
   }
   w.endArray();
+  // Compensation figures must all be finite. In the localisation section NaN means "no
+  // estimate" (an empty quantile), so only infinities count there.
+  const std::size_t bad = w.nonFinite(), inf_before = w.infinite();
   if (report.localisation || !report.localisation_error.empty()) writeLocalisation(w, report);
   w.endObject();
   out << '\n';
-  return w.nonFinite();
+  return bad + (w.infinite() - inf_before);
 }
 
 void writeTable(const EvalReport& report, std::ostream& out) {

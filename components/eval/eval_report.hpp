@@ -17,7 +17,8 @@ struct EvalReport {
   std::string localisation_error;  // why there are no localisation figures
 };
 
-// Returns how many figures were not finite (written as null).
+// Returns how many figures are not finite (written as null): any in the compensation results,
+// infinities in the localisation section (where NaN stands for "no estimate").
 std::size_t writeJson(const EvalReport& report, std::ostream& out);
 void writeTable(const EvalReport& report, std::ostream& out);
 

@@ -74,6 +74,7 @@ JsonWriter& JsonWriter::value(double v) {
   separate();
   if (!std::isfinite(v)) {
     ++non_finite_;
+    if (std::isinf(v)) ++infinite_;
     out_ << "null";
   } else {
     char buf[32];

@@ -23,6 +23,7 @@ class JsonWriter {
   JsonWriter& value(bool v);
   JsonWriter& null();
   std::size_t nonFinite() const { return non_finite_; }  // doubles written as null so far
+  std::size_t infinite() const { return infinite_; }     // of which ±inf
   template <typename T>
   JsonWriter& field(const std::string& k, const T& v) {
     key(k);
@@ -34,7 +35,7 @@ class JsonWriter {
   std::ostream& out_;
   std::vector<bool> first_;  // per open container: no element written yet
   bool after_key_ = false;
-  std::size_t non_finite_ = 0;
+  std::size_t non_finite_ = 0, infinite_ = 0;
 };
 
 std::string jsonEscape(const std::string& s);

@@ -36,8 +36,12 @@ bool Identifier::onSample(const RawSample& s) {
     if (k == SegmentKind::TargetWindow) window_.clear();
     open_ = k;
   }
-  if (k == SegmentKind::Manoeuvre) manoeuvre_.push_back(s);
-  if (k == SegmentKind::TargetWindow) window_.push_back(s);
+  auto keep = [&](std::deque<RawSample>& segment) {
+    segment.push_back(s);
+    while (segment.size() > settings_.max_segment_samples) segment.pop_front();
+  };
+  if (k == SegmentKind::Manoeuvre) keep(manoeuvre_);
+  if (k == SegmentKind::TargetWindow) keep(window_);
   return true;
 }
 

@@ -3,6 +3,7 @@
 // and calibration requests), decides when to identify, runs the configured method through
 // identify() of the identification library and numbers the calibrations it produces.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -24,6 +25,9 @@ struct IdentifierSettings {
   bool use_manoeuvre = true;         // which segments the method is given (and waits for)
   bool use_target_window = false;
   std::size_t min_manoeuvre_samples = 10;
+  // Bound on each collected segment (memory ~200 B a sample): beyond it the oldest samples of
+  // the segment are dropped, so an endless manoeuvre keeps the most recent ones.
+  std::size_t max_segment_samples = 20000;
   std::size_t min_window_samples = 10;
   SensorVectors positions{};        // nominal sensor positions (body frame, m)
   ErrorRanges ranges;
@@ -69,7 +73,7 @@ class Identifier {
 
   IdentifierSettings settings_;
   Tetrahedron geometry_;
-  std::vector<RawSample> manoeuvre_, window_;
+  std::deque<RawSample> manoeuvre_, window_;  // each at most max_segment_samples
   std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
   SegmentKind open_ = SegmentKind::None;
   bool forced_manoeuvre_ = false, forced_window_ = false;

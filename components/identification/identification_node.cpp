@@ -1,5 +1,6 @@
 #include "identification_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <variant>
@@ -66,6 +67,9 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   s.use_target_window = xml.boolean(in, "target_window", false);
   s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10, 1, 10000000));
   s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10, 1, 10000000));
+  s.max_segment_samples = static_cast<std::size_t>(xml.integer(in, "max_segment_samples", 20000, 1, 10000000));
+  if (s.max_segment_samples < std::max(s.min_manoeuvre_samples, s.min_window_samples))
+    xml.fail(in, "max_segment_samples must be at least min_manoeuvre_samples and min_window_samples");
   if (const auto* seg = xml.child(e, "segments", false)) c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000, 1, 3600000));
   if (const auto* v = xml.child(e, "versions", false))
     c.observe_tensor_versions = xml.boolean(v, "observe_tensors", true);

@@ -1,0 +1,16 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- magtensor-compensation: tensors of array 1 with the geometry of the reference scenario.
+     Before any calibration arrives the compensated fields are marked invalid. -->
+<magtensor_component type="compensation" name="compensation">
+  <dds domain="0" qos_file="../qos/magtensor.xml" participant_profile="magtensor_participant"/>
+  <topic role="raw_sample" profile="sensor_10hz"/>
+  <topic role="tensor" profile="tensor_10hz"/>
+  <status period_ms="1000"/>
+  <log level="info"/>
+  <compensation>
+    <!-- Nominal sensor positions from a scenario file, or four
+         <sensor index="1..4" x="" y="" z=""/> children (m, body frame). -->
+    <array id="1" scenario="../scenarios/paper.xml"/>
+    <publish flow_window="50"/>
+  </compensation>
+</magtensor_component>

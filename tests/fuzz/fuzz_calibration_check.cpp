@@ -1,0 +1,42 @@
+// libFuzzer: the calibration check on arbitrary parameter values (raw doubles from the input),
+// and that a calibration it accepts compensates to finite values.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "magtensor/core/calibration_check.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace magtensor;
+  Calibration c;
+  c.method = "fuzz";
+  if (size < 2) return 0;
+  c.kind = data[0] % 2 ? CalibrationKind::Linearised : CalibrationKind::SensorLevel;
+  data += 1;
+  size -= 1;
+  auto next = [&](double fallback) {
+    if (size < 8) return fallback;
+    double v;
+    std::memcpy(&v, data, 8);
+    data += 8;
+    size -= 8;
+    return v;
+  };
+  std::uint64_t version = static_cast<std::uint64_t>(next(1.0));
+  c.version = version;
+  for (int i = 0; i < 27; ++i) c.ef.E(i / 9, i % 9) = next(0.0);
+  for (int i = 0; i < 9; ++i) c.ef.F(i / 3, i % 3) = next(0.0);
+  for (auto& s : c.sensors) {
+    for (int i = 0; i < 9; ++i) s.M(i / 3, i % 3) = next(i % 4 == 0 ? 1.0 : 0.0);
+    for (int i = 0; i < 3; ++i) s.offset[i] = next(0.0);
+  }
+  c.residual_rms = next(0.0);
+  const CalibrationLimits limits;
+  if (!checkCalibration(c, "fuzz-identifier", limits, 1'800'000'000'000)) {
+    const Tetrahedron geo({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)});
+    SensorVectors raw;
+    for (int i = 0; i < kSensorCount; ++i) raw[i] = Vec3(20000 + i, 1000, 45000);
+    if (!compensatedTensor(c, geo, raw).allFinite()) __builtin_trap();  // accepted => finite output
+  }
+  return 0;
+}
