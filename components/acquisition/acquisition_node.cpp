@@ -22,7 +22,8 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   dds::CommandLine cli("magtensor-acquisition",
                        "Publishes raw array samples, navigation and truth from a scenario simulation,\n"
                        "a CSV replay or a line-oriented text stream (components/acquisition/FORMAT.md).");
-  std::optional<std::string> source, scenario, csv, stream, pace, wait_readers, exit_at_end, truth, record;
+  std::optional<std::string> source, scenario, csv, stream, pace, wait_readers, exit_at_end, truth, record,
+      reader_wait;
   cli.add("--source", "KIND", "scenario, csv or stream", [&](const std::string& v) { source = v; });
   cli.add("--scenario", "FILE", "scenario XML (source=scenario)", [&](const std::string& v) { scenario = v; });
   cli.add("--csv", "FILE", "recorded CSV to replay (source=csv)", [&](const std::string& v) { csv = v; });
@@ -31,6 +32,8 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   cli.add("--pace", "MODE", "real-time (by sample timestamps) or fast", [&](const std::string& v) { pace = v; });
   cli.add("--wait-readers", "N", "raw-sample readers to wait for before publishing",
           [&](const std::string& v) { wait_readers = v; });
+  cli.add("--reader-wait-ms", "MS", "how long to wait for them (default 10000)",
+          [&](const std::string& v) { reader_wait = v; });
   cli.add("--exit-at-end", "BOOL", "exit when the source is exhausted (true/false)",
           [&](const std::string& v) { exit_at_end = v; });
   cli.add("--truth", "BOOL", "publish the truth topic when simulating (true/false)",
@@ -84,7 +87,14 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   if (pm == "real-time") c.real_time = true;
   else if (pm == "fast") c.real_time = false;
   else throw dds::ConfigError("pace must be real-time or fast, not '" + pm + "'");
-  if (wait_readers) c.wait_for_readers = static_cast<int>(dds::parseNumber(*wait_readers, "--wait-readers"));
+  auto count = [](const std::string& text, const char* flag, double max) {
+    const double v = dds::parseNumber(text, flag);
+    if (v < 0 || v > max || v != std::floor(v))
+      throw dds::ConfigError(std::string(flag) + " must be an integer in 0.." + std::to_string(static_cast<long>(max)));
+    return static_cast<int>(v);
+  };
+  if (wait_readers) c.wait_for_readers = count(*wait_readers, "--wait-readers", 1000);
+  if (reader_wait) c.reader_wait_ms = count(*reader_wait, "--reader-wait-ms", 3600000);
   if (exit_at_end) c.exit_at_end = boolArg("--exit-at-end", *exit_at_end);
   if (truth) c.publish_truth = boolArg("--truth", *truth);
   if (record) c.record_file = *record;

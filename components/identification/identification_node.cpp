@@ -7,6 +7,7 @@
 
 #include "calibrationPubSubTypes.h"
 #include "magtensor/dds/calibration_intake.hpp"
+#include "magtensor/dds/calibration_store.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -25,7 +26,9 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   dds::CommandLine cli("magtensor-identification",
                        "Collects the tagged segments of the raw stream (phase tags, calibration requests),\n"
                        "identifies the compensation parameters with the configured method and publishes them.");
-  std::optional<std::string> method, inputs;
+  std::optional<std::string> method, inputs, state_file;
+  cli.add("--state-file", "FILE", "keep the last published calibration in FILE; republish it at start",
+          [&](const std::string& v) { state_file = v; });
   cli.add("--method", "NAME", "identification method (overrides <method name>)", [&](const std::string& v) { method = v; });
   cli.add("--inputs", "LIST", "segments used: manoeuvre, target_window or manoeuvre,target_window",
           [&](const std::string& v) { inputs = v; });
@@ -81,6 +84,8 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
       throw dds::ConfigError("--inputs '" + *inputs + "' names neither manoeuvre nor target_window");
   }
   if (c.idle_ms <= 0) throw dds::ConfigError("idle_ms must be positive");
+  if (const auto* stf = xml.child(e, "state", false)) c.state_file = c.common.resolvePath(xml.requireAttr(stf, "file"));
+  if (state_file) c.state_file = *state_file;
   xml.refuseUnread();
   return c;
 }
@@ -162,12 +167,21 @@ struct IdentificationNode::Impl {
         I_state(dds::ComponentState::Running, "identified calibration refused by the check: " + p->message);
         return;
       }
-      if (!calibration_writer.write(dds::toMsg(c, st.array_id, config.common.name, dds::wallClockNs()))) {
+      const m::Calibration message = dds::toMsg(c, st.array_id, config.common.name, dds::wallClockNs());
+      if (!calibration_writer.write(message)) {
         counters.rejected("write_failed");
         dds::errorLog("calibration_write_failed").kv("version", c.version);
         return;
       }
       counters.published();
+      if (!config.state_file.empty()) {
+        try {
+          dds::saveCalibrationFile(config.state_file, message);
+        } catch (const std::exception& e) {
+          counters.rejected("calibration_state_write_failed");
+          dds::errorLog("calibration_state_write_failed").kv("detail", e.what());
+        }
+      }
       dds::infoLog("calibration_published").kv("version", c.version).kv("method", c.method)
           .kv("kind", toString(c.kind)).kv("rank", c.rank).kv("parameter_count", c.parameter_count)
           .kv("undetermined", c.undetermined.size()).kv("residual_rms", c.residual_rms)
@@ -183,6 +197,29 @@ struct IdentificationNode::Impl {
     }
   }
   void I_state(dds::ComponentState s, const std::string& d) { status.setState(s, d); }
+
+  // The last calibration this identifier published, kept on disk: checked, its version
+  // observed (numbering continues above it) and published again for late compensators.
+  void restore() {
+    auto loaded = dds::loadCalibrationFile(config.state_file);
+    if (!loaded) return;
+    if (auto* why = std::get_if<std::string>(&*loaded)) {
+      counters.rejected("calibration_state_refused");
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file).kv("detail", *why);
+      return;
+    }
+    const auto& message = std::get<m::Calibration>(*loaded);
+    auto checked = dds::checkCalibrationMessage(message, config.calibration_limits);
+    if (!checked.calibration || message.array_id() != config.settings.array_id) {
+      counters.rejected("calibration_state_refused");
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file)
+          .kv("detail", checked.calibration ? "another array" : checked.problem.message);
+      return;
+    }
+    logic.observeVersion(message.version(), dds::wallClockNs() / 1000000, config.calibration_limits.version_future_ms);
+    if (calibration_writer.write(message))
+      dds::infoLog("calibration_restored").kv("version", message.version()).kv("file", config.state_file);
+  }
 };
 
 IdentificationNode::IdentificationNode(IdentificationConfig config)
@@ -197,6 +234,7 @@ int IdentificationNode::run() {
   dds::infoLog("identifier_ready").kv("method", st.method).kv("array_id", st.array_id)
       .kv("manoeuvre", st.use_manoeuvre).kv("target_window", st.use_target_window);
   I.status.setState(dds::ComponentState::Running, "collecting for " + st.method);
+  if (!I.config.state_file.empty()) I.restore();
   auto last_sample = std::chrono::steady_clock::now();
   bool idle_reported = true;
   while (!dds::Shutdown::requested()) {

@@ -14,7 +14,8 @@ struct IdentificationConfig {
   IdentifierSettings settings;
   int idle_ms = 2000;                 // no raw sample this long ends an open segment
   CalibrationLimits calibration_limits;  // own and observed calibrations are checked against it
-  bool observe_tensor_versions = true;  // number versions above those the compensator uses
+  bool observe_tensor_versions = true;
+  std::string state_file;  // last published calibration (<state file=""/>, --state-file); "" = off  // number versions above those the compensator uses
 };
 
 std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc, char** argv);

@@ -62,16 +62,18 @@ def pipeline(s, sec, profile=None, recorder_extra=()):
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *sec("compensation"), *prof)
     ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml",
                     *sec("identification-uniform-field"), *prof)
-    rec = s.recorder("recorder", "--timeout-ms", "90000", *sec("recorder"), *prof, *recorder_extra)
+    # --linger-ms: the calibration may arrive after the last tensor (another topic).
+    rec = s.recorder("recorder", "--timeout-ms", "90000", "--linger-ms", "3000", *sec("recorder"), *prof,
+                     *recorder_extra)
     rec.wait_log(r"event=tensor_writer_matched", 40)
     comp.wait_log(r"event=state state=running", 40)
     ident.wait_log(r"event=identifier_ready", 40)
     return comp, ident, rec
 
 
-def run_acquisition(s, sec, name="acquisition", profile=None):
+def run_acquisition(s, sec, name="acquisition", profile=None, readers=2):
     prof = ["--participant-profile", profile] if profile else []
-    acq = s.acquisition(name, "--wait-readers", "2", *sec("acquisition"), *prof)
+    acq = s.acquisition(name, "--wait-readers", str(readers), "--reader-wait-ms", "60000", *sec("acquisition"), *prof)
     rc = acq.wait_exit(120)
     check(rc == 0, f"{name} exited with {rc}; log {acq.log_path}")
 
@@ -94,6 +96,7 @@ def case_secured_pipeline(s):
     versions = [int(k) for k in j["versions"] if k != "0"]
     check(len(versions) == 1, f"expected one calibration: {j['versions']}")
     in_use = versions[0]
+    check(j["calibrations"] and "score" in j, f"the secured recorder received no calibration: {j['calibrations']}")
     check(j["score"]["dds"]["residual_percent"] < 1.0, f"secured pipeline residual {j['score']['dds']}")
     for spy in (spy_ca, spy_plain):
         spy.wait_exit(60)
@@ -118,7 +121,7 @@ def case_secured_pipeline(s):
     check(ident.stop() == 0, "identification did not stop cleanly")
     rec2 = s.recorder("recorder-2", "--timeout-ms", "90000", *sec("recorder"))
     rec2.wait_log(r"event=tensor_writer_matched", 40)
-    run_acquisition(s, sec, "acquisition-2")
+    run_acquisition(s, sec, "acquisition-2", readers=1)
     check(rec2.wait_exit(90) == 0, "recorder-2 failed")
     j2 = rec2.json()
     check(j2["versions"] == {str(in_use): 650}, f"after the attacks: {j2['versions']}")
@@ -144,7 +147,7 @@ def capture_run(s, tag, sec_dir):
         check(os.path.exists(pcap), "tcpdump did not start")
         rec_csv = os.path.join(s.work, f"{tag}-tensors.csv")
         comp, ident, rec = pipeline(s, sec, "magtensor_participant_loopback_udp",
-                                    ("--out", rec_csv, "--linger-ms", "3000"))
+                                    ("--out", rec_csv))
         run_acquisition(s, sec, f"acquisition-{tag}", "magtensor_participant_loopback_udp")
         check(rec.wait_exit(90) == 0, f"recorder ({tag}) failed; log {rec.log_path}")
         j = rec.json()
@@ -259,7 +262,25 @@ def case_calibration_persisted(s):
     comp3.wait_log(r"event=state state=running", 20)
     check(not any("event=calibration_restored" in l for l in comp3.lines), "a corrupt file was applied")
     check(comp3.stop() == 0, "compensation-3 did not stop cleanly")
-    print(f"restarted compensator resumed with version {version} (650/650) without an identifier; corrupt file refused")
+    # The identifier keeps its last calibration too: restarted alone, it publishes it again for
+    # a new compensator without a state file, and numbers its next one above it.
+    id_state = os.path.join(s.work, "identification.state")
+    ident2 = s.start("identification-2", "magtensor-identification", "identification-uniform-field.xml",
+                     "--state-file", id_state)
+    ident2.wait_log(r"event=identifier_ready", 40)
+    acq3 = s.acquisition("acquisition-3", "--wait-readers", "1")
+    check(acq3.wait_exit(120) == 0, "acquisition-3 failed")
+    v_id = ident2.wait_log(r"event=calibration_published version=(\d+) ", 30)[0].group(1)
+    check(ident2.stop() == 0, "identification-2 did not stop cleanly")
+    ident3 = s.start("identification-3", "magtensor-identification", "identification-uniform-field.xml",
+                     "--state-file", id_state)
+    ident3.wait_log(rf"event=calibration_restored version={v_id} ", 40)
+    comp4 = s.start("compensation-4", "magtensor-compensation", "compensation.xml")
+    comp4.wait_log(rf"event=calibration_applied version={v_id} ", 40)
+    for p in (comp4, ident3):
+        check(p.stop() == 0, f"{p.name} did not stop cleanly")
+    print(f"restarted compensator resumed with version {version} (650/650) without an identifier; corrupt file "
+          f"refused; restarted identifier republished version {v_id}")
 
 
 CASES = {"calibration_persisted": case_calibration_persisted,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
