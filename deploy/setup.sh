@@ -22,6 +22,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   iproute2 procps
+  nlohmann-json3-dev
   openssl tcpdump util-linux
   clang-14 libclang-rt-14-dev
 )

@@ -326,26 +326,35 @@ SampleSource::Result LineSource::next(std::chrono::milliseconds timeout) {
   }
 }
 
-std::chrono::nanoseconds Pacer::delayFor(std::int64_t ts, std::chrono::steady_clock::time_point now) {
-  if (!real_time_) return std::chrono::nanoseconds(0);
+std::chrono::steady_clock::time_point Pacer::dueAt(std::int64_t ts, std::chrono::steady_clock::time_point now) {
+  if (!real_time_) return now;
   if (!started_) {
     started_ = true;
-    ts0_ = last_ = ts;
+    ts0_ = last_ts_ = ts;
     t0_ = now;
-    return std::chrono::nanoseconds(0);
+    jumped_ = false;
+    return now;
   }
-  // A jump beyond the bound (or backwards) re-anchors the pacing instead of waiting for it
-  // (a 1e17 ns jump would otherwise wait 3 years); differences in long double cannot overflow.
-  const long double step = static_cast<long double>(ts) - static_cast<long double>(last_);
-  last_ = ts;
+  const long double step = static_cast<long double>(ts) - static_cast<long double>(last_ts_);
+  last_ts_ = ts;
   jumped_ = step < 0 || step > static_cast<long double>(max_jump_ns_);
   if (jumped_) {
     ts0_ = ts;
     t0_ = now;
-    return std::chrono::nanoseconds(0);
+    return now;
   }
-  const auto due = t0_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                             static_cast<long double>(ts) - static_cast<long double>(ts0_)));
+  auto due = t0_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                       static_cast<long double>(ts) - static_cast<long double>(ts0_)));
+  if (step > 0 && now - due > std::chrono::nanoseconds(static_cast<std::int64_t>(step))) {
+    t0_ += now - due;  // more than a period late: shift the schedule, no catch-up burst
+    due = now;
+    ++slips_;
+  }
+  return due;
+}
+
+std::chrono::nanoseconds Pacer::delayFor(std::int64_t ts, std::chrono::steady_clock::time_point now) {
+  const auto due = dueAt(ts, now);
   return due > now ? std::chrono::duration_cast<std::chrono::nanoseconds>(due - now) : std::chrono::nanoseconds(0);
 }
 

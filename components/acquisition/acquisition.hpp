@@ -134,20 +134,29 @@ class Pacer {
  public:
   explicit Pacer(bool real_time, std::int64_t max_jump_ns = 10'000'000'000)
       : real_time_(real_time), max_jump_ns_(max_jump_ns) {}
-  // How long to wait before releasing a sample with this timestamp.
+  // The absolute time a sample with this timestamp is due: the first sample's release time
+  // plus the timestamp difference, to the nanosecond, so the schedule never drifts nor
+  // rounds. A sample found more than one sample period late (the process was stopped or
+  // starved) re-anchors the schedule at `now` instead of releasing the backlog in a burst.
+  // A timestamp step beyond max_jump_ns (or backwards) re-anchors too, without waiting (a
+  // 1e17 ns jump would otherwise wait 3 years); differences are taken in long double.
+  std::chrono::steady_clock::time_point dueAt(std::int64_t timestamp_ns,
+                                              std::chrono::steady_clock::time_point now);
+  // How long to wait before releasing a sample with this timestamp (dueAt - now, >= 0).
   std::chrono::nanoseconds delayFor(std::int64_t timestamp_ns,
                                     std::chrono::steady_clock::time_point now);
-  // The last delayFor() met a step beyond max_jump_ns (or backwards): it did not wait.
+  std::uint64_t slips() const { return slips_; }
+  // The last dueAt()/delayFor() met a step beyond max_jump_ns (or backwards): it did not wait.
   bool jumped() const { return jumped_; }
 
  private:
   bool real_time_;
   std::int64_t max_jump_ns_;
   bool jumped_ = false;
-  std::int64_t last_ = 0;
   bool started_ = false;
-  std::int64_t ts0_ = 0;
+  std::int64_t ts0_ = 0, last_ts_ = 0;
   std::chrono::steady_clock::time_point t0_{};
+  std::uint64_t slips_ = 0;
 };
 
 }  // namespace magtensor

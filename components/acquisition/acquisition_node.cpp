@@ -59,7 +59,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     c.publish_truth = xml.boolean(p, "truth", true);
     c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0, 0, 1000));
     c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000, 0, 3600000));
-    c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50, 1, 100000));
+    c.ack_wait_ms = static_cast<int>(xml.integer(p, "ack_wait_ms", 2000, 0, 3600000));
   }
   if (const auto* l = xml.child(a, "limits", false)) {
     c.sample_limits.field_full_scale_nT = xml.number(l, "field_full_scale_nT", c.sample_limits.field_full_scale_nT);
@@ -102,7 +102,7 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     throw dds::ConfigError("source kind must be scenario, csv or stream, not '" + c.source + "'");
   if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
   if (c.source == "csv" && c.csv_file.empty()) throw dds::ConfigError("source=csv needs a file");
-  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
+  if (c.ack_wait_ms < 1) throw dds::ConfigError("ack_wait_ms must be at least 1");
   xml.refuseUnread();
   return c;
 }
@@ -173,6 +173,14 @@ struct AcquisitionNode::Impl {
     dds::infoLog("qos_fits_rate").kv("rate_hz", rate_hz).kv("profile", raw.profile());
   }
 
+  // Fast pace only: bounded waits for the readers' acknowledgments (Publisher::paceToReaders).
+  void paceToReaders() {
+    const std::chrono::milliseconds w(config.ack_wait_ms);
+    raw.paceToReaders(w);
+    nav.paceToReaders(w);
+    if (truth) truth->paceToReaders(w);
+  }
+
   void waitAcks(std::chrono::milliseconds t) {
     raw.waitForAcknowledgments(t);
     nav.waitForAcknowledgments(t);
@@ -214,7 +222,7 @@ int AcquisitionNode::run() {
   Pacer pacer(c.real_time && c.source != "stream", c.max_timestamp_jump_ns);
   StreamOrder stream_order(c.max_timestamp_jump_ns);
   std::map<std::string, std::uint64_t> warnings;
-  std::uint64_t published = 0;
+  std::uint64_t slips = 0;
   bool ended = false;
   while (!dds::Shutdown::requested()) {
     auto r = source->next(100ms);
@@ -249,11 +257,16 @@ int AcquisitionNode::run() {
       warnings[order.warning->reason]++;
       dds::warnLog("sample_warning").kv("reason", order.warning->reason).kv("detail", order.warning->message);
     }
-    const auto delay = pacer.delayFor(s.timestamp_ns, std::chrono::steady_clock::now());
+    const auto now = std::chrono::steady_clock::now();
+    const auto due = pacer.dueAt(s.timestamp_ns, now);
     if (pacer.jumped()) dds::warnLog("pacing_reanchored").kv("sequence", s.sequence)
                             .kv("detail", "timestamp step beyond the jump bound: released without waiting");
-    if (delay.count() > 0 && dds::Shutdown::waitFor(std::chrono::duration_cast<std::chrono::milliseconds>(delay)))
-      break;
+    if (pacer.slips() != slips) {
+      slips = pacer.slips();
+      if (slips == 1 || slips % 100 == 0)
+        dds::warnLog("pacing_slip").kv("slips", slips).kv("sequence", s.sequence);
+    }
+    if (due > now && dds::Shutdown::waitUntil(due)) break;
     bool ok = I.raw.write(dds::toRawMsg(s));
     ok = I.nav.write(dds::toNavigationMsg(s)) && ok;
     if (I.truth && r.sample.truth) ok = I.truth->write(dds::toTruthMsg(s, *r.sample.truth)) && ok;
@@ -264,9 +277,9 @@ int AcquisitionNode::run() {
     }
     I.counters.published();
     if (record.is_open()) record << formatSampleLine(s) << "\n";
-    // Flow control when running fast: never overwrite samples a reliable reader has not
-    // acknowledged (KEEP_LAST history).
-    if (++published % static_cast<std::uint64_t>(c.flow_window) == 0) I.waitAcks(5000ms);
+    // Real time: never wait for a reader (a slow one loses the oldest samples of its
+    // history and reports the gap). Fast replays wait, bounded, so that readers keep up.
+    if (!c.real_time) I.paceToReaders();
   }
   I.waitAcks(std::chrono::milliseconds(c.drain_ms));
   if (record.is_open()) {
@@ -274,9 +287,11 @@ int AcquisitionNode::run() {
     dds::infoLog("recorded").kv("file", c.record_file);
   }
   const auto snap = I.counters.snapshot();
-  auto log = dds::infoLog(ended ? "source_exhausted" : "source_stopped");
-  log.kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());
-  for (const auto& [reason, n] : warnings) log.kv(reason, n);  // kept samples with warnings
+  {
+    auto log = dds::infoLog(ended ? "source_exhausted" : "source_stopped");
+    log.kv("published", snap.published).kv("rejected", snap.rejected).kv("source", source->describe());
+    for (const auto& [reason, n] : warnings) log.kv(reason, n);  // kept samples with warnings
+  }
   I.status.setState(dds::ComponentState::Idle, ended ? "source exhausted" : "stopped");
   if (ended && snap.published == 0) {
     // An empty file, a directory, or input whose every line was refused is an error.

@@ -21,7 +21,7 @@ struct AcquisitionConfig {
   bool publish_truth = true;
   int wait_for_readers = 0;          // raw-sample readers to wait for before the first sample
   int reader_wait_ms = 10000;
-  int flow_window = 50;              // samples between waits for reader acknowledgments
+  int ack_wait_ms = 2000;            // fast pace: longest wait for readers' acknowledgments
   bool exit_at_end = true;
   SampleLimits sample_limits;          // <limits field_full_scale_nT="" position_max_m=""/>
   std::int64_t max_timestamp_jump_ns = 10'000'000'000;  // <limits max_timestamp_jump_s=""/>

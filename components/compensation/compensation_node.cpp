@@ -36,7 +36,6 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   cli.applyCommon(c.common);
   const auto* e = xml.child(xml.root(), "compensation", true);
   c.array = dds::readArray(xml, xml.child(e, "array", true), c.common);
-  if (const auto* p = xml.child(e, "publish", false)) c.flow_window = static_cast<int>(xml.integer(p, "flow_window", 50, 1, 100000));
   c.calibration_limits = dds::readCalibrationLimits(
       xml, e, c.array.positions,
       c.array.scenario ? std::optional<ErrorRanges>(c.array.scenario->error_ranges) : std::nullopt);
@@ -53,7 +52,6 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
       throw dds::ConfigError("--array-id must be an integer in 0..4294967295, not '" + *array_id + "'");
     c.array.id = static_cast<std::uint32_t>(id);
   }
-  if (c.flow_window < 1) throw dds::ConfigError("flow_window must be at least 1");
   xml.refuseUnread();
   return c;
 }
@@ -90,6 +88,9 @@ struct CompensationNode::Impl {
       : config(std::move(c)),
         logic(config.array.id, Tetrahedron(config.array.positions), config.full_scale),
         participant(config.common),
+        // As many raw samples as the raw reader's history: the same seconds of data.
+        queue("compensation_input", participant.readerHistoryDepth(config.common.topic("raw_sample").profile),
+              participant.events(), [](const Item& i) { return std::holds_alternative<m::RawArraySample>(i); }),
         tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
@@ -98,9 +99,9 @@ struct CompensationNode::Impl {
                    [this](const m::RawArraySample& s, const auto&) { queue.push(Item(s)); }) {}
   CompensationConfig config;
   Compensator logic;
-  dds::BlockingQueue<Item> queue;
-  dds::Counters counters;
   dds::Participant participant;
+  dds::BoundedQueue<Item> queue;
+  dds::Counters counters;
   dds::Publisher<m::TensorSample, m::TensorSamplePubSubType> tensors;
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
@@ -150,8 +151,8 @@ CompensationNode::~CompensationNode() {
 int CompensationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration");
+  dds::infoLog("input_queue").kv("capacity", I.queue.capacity()).kv("profile", I.config.common.topic("raw_sample").profile);
   if (!I.config.state_file.empty()) I.restore();
-  std::uint64_t published = 0;
   while (!dds::Shutdown::requested()) {
     I.status.tick();
     auto item = I.queue.popFor(100ms);
@@ -182,8 +183,7 @@ int CompensationNode::run() {
       dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
       continue;
     }
-    I.counters.published();
-    if (++published % static_cast<std::uint64_t>(I.config.flow_window) == 0) I.tensors.waitForAcknowledgments(5000ms);
+    I.counters.published();  // never waits for a tensor reader: a slow one costs only itself
   }
   I.tensors.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();

@@ -11,7 +11,6 @@ namespace magtensor {
 struct CompensationConfig {
   dds::ComponentConfig common;
   dds::ArraySettings array;
-  int flow_window = 50;  // tensors between waits for reader acknowledgments
   CalibrationLimits calibration_limits;  // what a received calibration is checked against
   FullScale full_scale;                  // readings/outputs beyond it are refused
   std::string state_file;  // calibration in use kept here (<state file=""/>, --state-file); "" = off
