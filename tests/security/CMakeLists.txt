@@ -10,7 +10,8 @@ set(security_cases
   secured_pipeline 171
   calibration_attacks 173
   capture 174  # capture uses 174 and 175
-  calibration_persisted 176)
+  calibration_persisted 176
+  bad_inputs 177)
 while(security_cases)
   list(POP_FRONT security_cases name domain)
   add_test(NAME security.${name}

@@ -283,7 +283,34 @@ def case_calibration_persisted(s):
           f"refused; restarted identifier republished version {v_id}")
 
 
-CASES = {"calibration_persisted": case_calibration_persisted,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
+def case_bad_inputs(s):
+    """Replays that used to exit 0 with nothing published now fail; a CR-only file replays fully."""
+    empty = os.path.join(s.work, "empty.csv")
+    open(empty, "w").close()
+    rejected = os.path.join(s.work, "rejected.csv")
+    with open(rejected, "w") as f:
+        f.write("1,2,not-a-sample\n" * 5)
+    record = os.path.join(s.work, "recorded.csv")
+    acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
+    check(acq0.wait_exit(120) == 0, "recording run failed")
+    with open(record) as f:
+        lines = [l for l in f.read().splitlines() if l and not l.startswith("#")]
+    cr_only = os.path.join(s.work, "cr-only.csv")
+    with open(cr_only, "w", newline="") as f:
+        f.write("\r".join(lines[:11]) + "\r")  # header + 10 samples, CR line ends only
+    for name, path, rc_ok, pattern in (("empty", empty, False, r"event=no_samples"),
+                                       ("all-rejected", rejected, False, r"event=no_samples .*rejected=5"),
+                                       ("directory", s.work, False, r"is a directory"),
+                                       ("cr-only", cr_only, True, r"event=source_exhausted published=10 rejected=0")):
+        p = s.start(f"acquisition-{name}", "magtensor-acquisition", "acquisition.xml", "--source", "csv",
+                    "--csv", path, "--pace", "fast")
+        rc = p.wait_exit(60)
+        check((rc == 0) == rc_ok, f"{name}: exit code {rc}; log {p.log_path}")
+        p.wait_log(pattern, 5)
+    print("empty, all-rejected and directory inputs exit non-zero naming the problem; CR-only file: 10/10 samples")
+
+
+CASES = {"calibration_persisted": case_calibration_persisted, "bad_inputs": case_bad_inputs,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
          "calibration_attacks": case_calibration_attacks}
 
 
