@@ -22,7 +22,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     size -= 8;
     return v;
   };
-  std::uint64_t version = static_cast<std::uint64_t>(next(1.0));
+  std::uint64_t version = 1;  // the raw 64 bits: any version, 0 and 2^64-1 included
+  if (size >= 8) {
+    std::memcpy(&version, data, 8);
+    data += 8;
+    size -= 8;
+  }
   c.version = version;
   for (int i = 0; i < 27; ++i) c.ef.E(i / 9, i % 9) = next(0.0);
   for (int i = 0; i < 9; ++i) c.ef.F(i / 3, i % 3) = next(0.0);

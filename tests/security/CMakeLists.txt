@@ -23,3 +23,7 @@ endwhile()
 magtensor_add_gtest(calibration_store_test SOURCES calibration_store_test.cpp LIBS magtensor_dds LABELS security)
 magtensor_add_gtest(scenario_bounds_test SOURCES scenario_bounds_test.cpp LIBS magtensor_scenario LABELS security)
 magtensor_add_gtest(eval_non_finite_test SOURCES eval_non_finite_test.cpp LIBS magtensor_eval_report LABELS security)
+# libFuzzer short run (tests/fuzz/run.sh: clang sub-build with ASan/UBSan, kept crashes, 10 s each).
+add_test(NAME fuzz.short_run COMMAND bash ${MAGTENSOR_SOURCE_DIR}/tests/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz-build 10)
+set_tests_properties(fuzz.short_run PROPERTIES TIMEOUT 1800 LABELS fuzz)
+magtensor_add_gtest(bounded_buffers_test SOURCES bounded_buffers_test.cpp LIBS magtensor_identification_logic LABELS security)

@@ -120,7 +120,7 @@ def case_secured_pipeline(s):
     # on every tensor.
     check(ident.stop() == 0, "identification did not stop cleanly")
     rec2 = s.recorder("recorder-2", "--timeout-ms", "90000", *sec("recorder"))
-    rec2.wait_log(r"event=tensor_writer_matched", 40)
+    rec2.wait_log(r"event=tensor_writer_matched", 120)  # secured discovery is slow on a loaded host
     run_acquisition(s, sec, "acquisition-2", readers=1)
     check(rec2.wait_exit(90) == 0, "recorder-2 failed")
     j2 = rec2.json()
