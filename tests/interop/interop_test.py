@@ -116,7 +116,8 @@ def case_cyclone_subscribes(s):
         j = json.loads(late.stdout.strip().splitlines()[-1])
         ms.append(j["ms"])
         disc.append(j["discovery_ms"])
-        check(j["version"] == 1 and j["method"] == "sensor-level", f"late reader got {j}")
+        published = ident.wait_log(r"event=calibration_published version=(\d+) ", 5)[0].group(1)
+        check(j["version"] == int(published) and j["method"] == "sensor-level", f"late reader got {j}")
     for p in (rec, cyc):
         ok(p, p.stop(15))
 
@@ -174,7 +175,8 @@ def case_cyclone_publishes(s):
     ident.wait_log(r"event=identifier_ready", 30)
     a1 = s.acquisition("acquisition-calibrate", "--wait-readers", "2")
     ok(a1, a1.wait_exit(120))
-    comp.wait_log(r"event=calibration_applied version=1 ", 60)
+    # Versions are time-based (deploy/security/README.md): take the one the compensator applied.
+    version = int(comp.wait_log(r"event=calibration_applied version=(\d+) ", 60)[0].group(1))
     ok(ident, ident.stop())
     results = {}
     for who in ("cyclone", "fastdds"):
@@ -196,11 +198,11 @@ def case_cyclone_publishes(s):
     unequal = [k for k in f if c[k] != f[k]]
     check(not unequal, f"{len(unequal)} tensors differ, first sequence {unequal[:1]}: {c[unequal[0]]} vs {f[unequal[0]]}"
           if unequal else "")
-    check(all(t["compensated_valid"] and t["calibration_version"] == 1 for t in c.values()),
-          "Cyclone's samples were not compensated with version 1")
+    check(all(t["compensated_valid"] and t["calibration_version"] == version for t in c.values()),
+          f"Cyclone's samples were not compensated with version {version}")
     ok(comp, comp.stop())
     print("Cyclone-published raw samples + navigation: 650/650 tensors equal to the Fast DDS replay's "
-          "(every field but the compensator's wall-clock stamp), compensated with version 1")
+          f"(every field but the compensator's wall-clock stamp), compensated with version {version}")
 
 
 def case_cyclone_requests(s):
@@ -228,7 +230,7 @@ def case_cyclone_requests(s):
                   "--csv", untagged, "--pace", "fast", "--wait-readers", "1")
     ok(acq, acq.wait_exit(120))
     stop_at = request("REQUEST_STOP_MANOEUVRE", 12)
-    m, at = ident.wait_log(r"event=calibration_published version=1 .*rank=(\d+) .*samples_used=(\d+)", 60)
+    m, at = ident.wait_log(r"event=calibration_published version=\d+ .*rank=(\d+) .*samples_used=(\d+)", 60)
     check(at > stop_at, "identified before Cyclone's stop request")
     check(m.group(1) == "36" and int(m.group(2)) == len(manoeuvre),
           f"expected rank 36 from {len(manoeuvre)} samples: {m.group(0)}")

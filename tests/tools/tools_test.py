@@ -276,7 +276,8 @@ def case_report(s):
     check(all(abs(b - t["raw_invariants"]["contraction"]) <= 1e-9 * max(1, b) for b, t in zip(norm["before"], tensors)),
           "plotted norm differs from the tensors' contraction invariant")
     m = plotted["methods.png"]
-    check(m["labels"] == ["v1 sensor-level"], f"methods: {m['labels']}")
+    versions = {t["calibration_version"] for t in tensors if t["compensated_valid"]}
+    check(len(versions) == 1 and m["labels"] == [f"v{versions.pop()} sensor-level"], f"methods: {m['labels']}")
     valid = [t for t in tensors if t["compensated_valid"]]
     check(m["samples"] == [len(valid)], f"methods: {m['samples']} tensors, {len(valid)} compensated")
     check(m["after"][0] < 0.1 * m["before"][0], f"compensation did not reduce the error: {m}")
