@@ -55,6 +55,7 @@ def fast_copy(out, cfg_dir, rate_factor):
             c = f.read()
         c = re.sub(r'(<dds [^>]*/>)', lambda mm: mm.group(1) + topics, c, count=1)
         c = c.replace('qos_file="../qos/', f'qos_file="{SOURCE}/deploy/qos/')
+        c = c.replace('_10hz"', '_100hz"')  # the configs' own <topic> elements come later and win
         c = re.sub(r'scenario="[^"]*"', f'scenario="{scenario}"', c)
         p = os.path.join(out, name)
         with open(p, "w") as f:
