@@ -121,7 +121,8 @@ def case_vehicle_eddy_offline_equality(s):
     j = rec.json()
     check(j["met"] and j["missing"] == 0 and j["distinct_sequences"] == 7025,
           f"sequences incomplete: {j['distinct_sequences']} of 7025, missing {j['missing']}")
-    check(j["versions"].get("1", 0) > 900, f"too few tensors compensated with version 1: {j['versions']}")
+    issued = [k for k in j["versions"] if k != "0"]  # versions are time-based: the one issued
+    check(len(issued) == 1 and j["versions"][issued[0]] > 900, f"too few tensors compensated with one calibration: {j['versions']}")
     cal = j["calibrations"][0]
     check(cal["method"] == "sensor-level-eddy" and cal["rank"] == 84, f"unexpected calibration {cal}")
     v = j["verify"]
