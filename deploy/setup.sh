@@ -25,7 +25,8 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   iproute2 procps
   libxml2-utils nlohmann-json3-dev python3-matplotlib
-  util-linux tcpdump
+  openssl tcpdump util-linux
+  clang-14 libclang-rt-14-dev
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

@@ -11,6 +11,9 @@ namespace magtensor {
 struct CompensationConfig {
   dds::ComponentConfig common;
   dds::ArraySettings array;
+  CalibrationLimits calibration_limits;  // what a received calibration is checked against
+  FullScale full_scale;                  // readings/outputs beyond it are refused
+  std::string state_file;  // calibration in use kept here (<state file=""/>, --state-file); "" = off
 };
 
 std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv);

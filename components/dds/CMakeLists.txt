@@ -12,10 +12,12 @@ add_library(magtensor_dds
   src/heartbeat.cpp
   src/paths.cpp
   src/convert.cpp
+  src/calibration_intake.cpp
+  src/calibration_store.cpp
   src/process.cpp
 )
 target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_scenario magtensor_core
+target_link_libraries(magtensor_dds PUBLIC magtensor_idl magtensor_identification magtensor_scenario magtensor_core
   tinyxml2::tinyxml2 fastrtps fastcdr Threads::Threads)
 include(GNUInstallDirs)
 # Data files: installed under <prefix>/${CMAKE_INSTALL_DATADIR}/magtensor, found relative to

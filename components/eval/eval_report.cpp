@@ -137,7 +137,7 @@ void writeTargetTable(const LocalisationReport& l, std::ostream& out) {
 
 }  // namespace
 
-void writeJson(const EvalReport& report, std::ostream& out) {
+std::size_t writeJson(const EvalReport& report, std::ostream& out) {
   JsonWriter w(out);
   w.beginObject();
   w.field("scenario", report.scenario_name).field("scenario_file", report.scenario_file);
@@ -178,9 +178,13 @@ void writeJson(const EvalReport& report, std::ostream& out) {
     w.endObject();
   }
   w.endArray();
+  // Compensation figures must all be finite. In the localisation section NaN means "no
+  // estimate" (an empty quantile), so only infinities count there.
+  const std::size_t bad = w.nonFinite(), inf_before = w.infinite();
   if (report.localisation || !report.localisation_error.empty()) writeLocalisation(w, report);
   w.endObject();
   out << '\n';
+  return bad + (w.infinite() - inf_before);
 }
 
 void writeTable(const EvalReport& report, std::ostream& out) {

@@ -57,7 +57,11 @@ JsonWriter& JsonWriter::value(const std::string& v) {
   return *this;
 }
 JsonWriter& JsonWriter::value(double v) {
-  if (!std::isfinite(v)) return null();
+  if (!std::isfinite(v)) {
+    ++non_finite_;
+    if (std::isinf(v)) ++infinite_;
+    return null();
+  }
   // The report's precision (9 significant digits): the printed number is the shortest text of
   // the rounded double, the same value the former hand-written output had.
   char buf[32];

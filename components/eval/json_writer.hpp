@@ -27,6 +27,8 @@ class JsonWriter {
   JsonWriter& value(std::size_t v) { return value(static_cast<long long>(v)); }
   JsonWriter& value(bool v);
   JsonWriter& null();
+  std::size_t nonFinite() const { return non_finite_; }  // doubles written as null so far
+  std::size_t infinite() const { return infinite_; }     // of which ±inf
   template <typename T>
   JsonWriter& field(const std::string& k, const T& v) {
     key(k);
@@ -41,6 +43,7 @@ class JsonWriter {
   std::vector<nlohmann::ordered_json*> open_;  // containers being written
   std::string key_;
   bool have_key_ = false;
+  std::size_t non_finite_ = 0, infinite_ = 0;
 };
 
 }  // namespace magtensor

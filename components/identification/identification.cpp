@@ -34,7 +34,7 @@ void Identifier::endSegment() {
   open_ = SegmentKind::None;
 }
 
-void Identifier::add(std::vector<RawSample>& v, Track& t, const RawSample& s) {
+void Identifier::add(std::deque<RawSample>& v, Track& t, const RawSample& s) {
   if (t.last_sequence && (s.sequence != *t.last_sequence + 1 || t.interrupted)) {
     // A gap: samples lost (sequence jump) or the stream stalled (idle, counted by onIdle).
     if (!t.interrupted) ++t.health.gaps;
@@ -48,6 +48,13 @@ void Identifier::add(std::vector<RawSample>& v, Track& t, const RawSample& s) {
   if (v.size() - t.run_start > t.health.longest_run) {
     t.health.longest_run = v.size() - t.run_start;
     t.longest_begin = t.run_start;
+  }
+  if (v.size() > settings_.max_segment_samples) {  // bounded: the oldest sample goes
+    v.pop_front();
+    if (t.run_start > 0) --t.run_start;
+    if (t.longest_begin > 0) --t.longest_begin;
+    else if (t.health.longest_run > 0) --t.health.longest_run;
+    t.health.samples = v.size();
   }
 }
 
@@ -148,7 +155,11 @@ void Identifier::onIdle() {
   endSegment();
 }
 
-void Identifier::observeVersion(std::uint64_t v) { version_ = std::max(version_, v); }
+bool Identifier::observeVersion(std::uint64_t v, std::int64_t now_ms, std::int64_t future_ms) {
+  if (calibrationVersionTimeMs(v) > now_ms + future_ms) return false;
+  version_ = std::max(version_, v);
+  return true;
+}
 
 bool Identifier::shouldIdentify() const {
   if (identify_requested_) return true;
@@ -158,14 +169,14 @@ bool Identifier::shouldIdentify() const {
   return true;
 }
 
-bool Identifier::usable(const std::vector<RawSample>& v, const Track& t, std::size_t minimum) const {
+bool Identifier::usable(const std::deque<RawSample>& v, const Track& t, std::size_t minimum) const {
   if (!t.health.broken()) return v.size() >= minimum;
   return settings_.min_contiguous_samples > 0 && t.health.longest_run >= settings_.min_contiguous_samples &&
          t.health.longest_run >= minimum;
 }
 
-std::vector<RawSample> Identifier::usedSamples(const std::vector<RawSample>& v, const Track& t) const {
-  if (!t.health.broken()) return v;
+std::vector<RawSample> Identifier::usedSamples(const std::deque<RawSample>& v, const Track& t) const {
+  if (!t.health.broken()) return std::vector<RawSample>(v.begin(), v.end());
   return std::vector<RawSample>(v.begin() + static_cast<std::ptrdiff_t>(t.longest_begin),
                                 v.begin() + static_cast<std::ptrdiff_t>(t.longest_begin + t.health.longest_run));
 }
@@ -173,7 +184,7 @@ std::vector<RawSample> Identifier::usedSamples(const std::vector<RawSample>& v, 
 std::vector<std::string> Identifier::takeRefusals() {
   std::vector<std::string> out;
   if (open_ != SegmentKind::None || !segment_ended_) return out;
-  auto check = [&](bool used, const std::vector<RawSample>& v, Track& t, std::size_t minimum, const char* what) {
+  auto check = [&](bool used, const std::deque<RawSample>& v, Track& t, std::size_t minimum, const char* what) {
     if (!used || !t.health.broken() || t.refusal_reported || usable(v, t, minimum)) return;
     t.refusal_reported = true;
     out.push_back(std::string(what) + ": broken segment (" + describe(t.health) + "), below the " +
@@ -213,10 +224,10 @@ IdentificationInput Identifier::input() const {
   return in;
 }
 
-Calibration Identifier::identifyNow() {
+Calibration Identifier::identifyNow(std::int64_t now_ms) {
   segment_ended_ = identify_requested_ = false;
   Calibration c = identify(settings_.method, input(), settings_.options);
-  c.version = ++version_;
+  c.version = version_ = nextCalibrationVersion(version_, now_ms);
   // What the calibration was identified from, for its users to judge.
   for (const auto& [used, t] : {std::pair{settings_.use_manoeuvre, &manoeuvre_track_},
                                 std::pair{settings_.use_target_window, &window_track_}})

@@ -3,11 +3,13 @@
 // and calibration requests), decides when to identify, runs the configured method through
 // identify() of the identification library and numbers the calibrations it produces.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "magtensor/core/calibration_check.hpp"
 #include "magtensor/identification/identify.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
@@ -33,6 +35,9 @@ struct IdentifierSettings {
   bool use_manoeuvre = true;         // which segments the method is given (and waits for)
   bool use_target_window = false;
   std::size_t min_manoeuvre_samples = 10;
+  // Bound on each collected segment (memory ~200 B a sample): beyond it the oldest samples of
+  // the segment are dropped, so an endless manoeuvre keeps the most recent ones.
+  std::size_t max_segment_samples = 20000;
   std::size_t min_window_samples = 10;
   // A segment with a sequence gap or an idle period inside is broken (a link cut, a stall):
   // it is used only when its longest contiguous run has at least this many samples, and then
@@ -58,15 +63,19 @@ class Identifier {
   // it counts as broken (the stream stopped inside it). Samples of the same kind that follow
   // without another phase in between continue it (after a link cut).
   void onIdle();
-  // A calibration version seen anywhere (calibration topic, tensors): ours will be above it.
-  void observeVersion(std::uint64_t version);
+  // A calibration version seen anywhere (calibration topic, tensors): ours will be above it,
+  // unless it is dated more than `future_ms` after `now_ms` (calibrationVersion() scheme), which
+  // an honest identifier never issues: then it is ignored (returns false), so one injected
+  // 2^64−1 cannot push our numbers into wrapping.
+  bool observeVersion(std::uint64_t version, std::int64_t now_ms, std::int64_t future_ms);
 
   // True when a segment ended (or identify-now was requested) since the last attempt and the
   // collected data satisfies the configured inputs (always true after identify-now).
   bool shouldIdentify() const;
-  // Runs the method on what is collected. Returns the calibration with the next version,
-  // or throws IdentificationError / std::invalid_argument (the attempt is consumed either way).
-  Calibration identifyNow();
+  // Runs the method on what is collected. Returns the calibration with the next version
+  // (nextCalibrationVersion() at `now_ms`, Unix ms), or throws IdentificationError /
+  // std::invalid_argument (the attempt is consumed either way).
+  Calibration identifyNow(std::int64_t now_ms);
 
   std::size_t manoeuvreSamples() const { return manoeuvre_.size(); }
   std::size_t attitudesKept() const { return attitude_.size(); }
@@ -92,14 +101,14 @@ class Identifier {
   };
   SegmentKind kindOf(const RawSample& s) const;
   void endSegment();
-  void add(std::vector<RawSample>& v, Track& t, const RawSample& s);
-  bool usable(const std::vector<RawSample>& v, const Track& t, std::size_t minimum) const;
+  void add(std::deque<RawSample>& v, Track& t, const RawSample& s);
+  bool usable(const std::deque<RawSample>& v, const Track& t, std::size_t minimum) const;
   // The samples identification uses: all, or the longest contiguous run of a broken segment.
-  std::vector<RawSample> usedSamples(const std::vector<RawSample>& v, const Track& t) const;
+  std::vector<RawSample> usedSamples(const std::deque<RawSample>& v, const Track& t) const;
 
   IdentifierSettings settings_;
   Tetrahedron geometry_;
-  std::vector<RawSample> manoeuvre_, window_;
+  std::deque<RawSample> manoeuvre_, window_;  // each at most max_segment_samples
   std::map<std::uint64_t, Quat> attitude_;  // by raw-sample sequence (navigation topic)
   Track manoeuvre_track_, window_track_;
   std::uint64_t latest_nav_ = 0;

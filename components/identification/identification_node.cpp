@@ -1,10 +1,13 @@
 #include "identification_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
+#include "magtensor/dds/calibration_intake.hpp"
+#include "magtensor/dds/calibration_store.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
@@ -23,7 +26,9 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   dds::CommandLine cli("magtensor-identification",
                        "Collects the tagged segments of the raw stream (phase tags, calibration requests),\n"
                        "identifies the compensation parameters with the configured method and publishes them.");
-  std::optional<std::string> method, inputs;
+  std::optional<std::string> method, inputs, state_file;
+  cli.add("--state-file", "FILE", "keep the last published calibration in FILE; republish it at start",
+          [&](const std::string& v) { state_file = v; });
   cli.add("--method", "NAME", "identification method (overrides <method name>)", [&](const std::string& v) { method = v; });
   cli.add("--inputs", "LIST", "segments used: manoeuvre, target_window or manoeuvre,target_window",
           [&](const std::string& v) { inputs = v; });
@@ -52,23 +57,25 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
   } else if (!array.scenario) {
     xml.fail(e, "needs <error_ranges> (bounds of the identification) when <array> names no scenario");
   }
+  c.calibration_limits = dds::readCalibrationLimits(xml, e, s.positions, s.ranges);
   if (const auto* b = xml.child(e, "earth_field", false))
     s.earth_field_world = Vec3(xml.number(b, "x_nT"), xml.number(b, "y_nT"), xml.number(b, "z_nT"));
   const auto* me = xml.child(e, "method", true);
   s.method = xml.requireAttr(me, "name");
-  const long seed = xml.integer(me, "seed", 1);
+  const long seed = xml.integer(me, "seed", 1, 0, 9007199254740992L);
   if (seed < 0) xml.fail(me, "seed must be a non-negative integer");
   s.options.seed = static_cast<std::uint64_t>(seed);
   const auto* in = xml.child(e, "inputs", true);
   s.use_manoeuvre = xml.boolean(in, "manoeuvre", true);
   s.use_target_window = xml.boolean(in, "target_window", false);
-  s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10));
-  s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10));
+  s.min_manoeuvre_samples = static_cast<std::size_t>(xml.integer(in, "min_manoeuvre_samples", 10, 1, 10000000));
+  s.min_window_samples = static_cast<std::size_t>(xml.integer(in, "min_window_samples", 10, 1, 10000000));
+  s.max_segment_samples = static_cast<std::size_t>(xml.integer(in, "max_segment_samples", 20000, 1, 10000000));
+  if (s.max_segment_samples < std::max(s.min_manoeuvre_samples, s.min_window_samples))
+    xml.fail(in, "max_segment_samples must be at least min_manoeuvre_samples and min_window_samples");
   if (const auto* seg = xml.child(e, "segments", false)) {
-    c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000));
-    const long mc = xml.integer(seg, "min_contiguous_samples", 0);
-    if (mc < 0) xml.fail(seg, "min_contiguous_samples must be a non-negative integer");
-    s.min_contiguous_samples = static_cast<std::size_t>(mc);
+    c.idle_ms = static_cast<int>(xml.integer(seg, "idle_ms", 2000, 1, 3600000));
+    s.min_contiguous_samples = static_cast<std::size_t>(xml.integer(seg, "min_contiguous_samples", 0, 0, 10000000));
   }
   if (const auto* v = xml.child(e, "versions", false))
     c.observe_tensor_versions = xml.boolean(v, "observe_tensors", true);
@@ -80,6 +87,8 @@ std::optional<IdentificationConfig> identificationConfigFromCommandLine(int argc
       throw dds::ConfigError("--inputs '" + *inputs + "' names neither manoeuvre nor target_window");
   }
   if (c.idle_ms <= 0) throw dds::ConfigError("idle_ms must be positive");
+  if (const auto* stf = xml.child(e, "state", false)) c.state_file = c.common.resolvePath(xml.requireAttr(stf, "file"));
+  if (state_file) c.state_file = *state_file;
   xml.refuseUnread();
   return c;
 }
@@ -121,7 +130,13 @@ struct IdentificationNode::Impl {
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) {
-                             queue.push(Item(VersionSeen{cal.array_id(), cal.version(), "calibration"}));
+                             // Only a calibration that passes the check counts (a refused one
+                             // must not steer our numbering).
+                             auto checked = dds::checkCalibrationMessage(cal, config.calibration_limits);
+                             if (checked.calibration)
+                               queue.push(Item(VersionSeen{cal.array_id(), cal.version(), "calibration"}));
+                             else
+                               dds::refuseCalibration(counters, cal, checked.problem);
                            }),
         request_reader(participant, config.common.topic("calibration_request"),
                        [this](const m::CalibrationRequest& r, const auto&) { queue.push(Item(r)); }),
@@ -156,13 +171,29 @@ struct IdentificationNode::Impl {
         .kv("manoeuvre", describe(logic.manoeuvreHealth())).kv("window", describe(logic.windowHealth()));
     I_state(dds::ComponentState::Running, "identifying with " + st.method);
     try {
-      const Calibration c = logic.identifyNow();
-      if (!calibration_writer.write(dds::toMsg(c, st.array_id, config.common.name, dds::wallClockNs()))) {
+      const Calibration c = logic.identifyNow(dds::wallClockNs() / 1000000);
+      // Never publish what the compensators would refuse.
+      if (auto p = checkCalibration(c, config.common.name, config.calibration_limits, dds::wallClockNs() / 1000000)) {
+        counters.rejected(p->reason);
+        dds::warnLog("calibration_not_published").kv("reason", p->reason).kv("detail", p->message);
+        I_state(dds::ComponentState::Running, "identified calibration refused by the check: " + p->message);
+        return;
+      }
+      const m::Calibration message = dds::toMsg(c, st.array_id, config.common.name, dds::wallClockNs());
+      if (!calibration_writer.write(message)) {
         counters.rejected("write_failed");
         dds::errorLog("calibration_write_failed").kv("version", c.version);
         return;
       }
       counters.published();
+      if (!config.state_file.empty()) {
+        try {
+          dds::saveCalibrationFile(config.state_file, message);
+        } catch (const std::exception& e) {
+          counters.rejected("calibration_state_write_failed");
+          dds::errorLog("calibration_state_write_failed").kv("detail", e.what());
+        }
+      }
       dds::infoLog("calibration_published").kv("version", c.version).kv("method", c.method)
           .kv("kind", toString(c.kind)).kv("rank", c.rank).kv("parameter_count", c.parameter_count)
           .kv("undetermined", c.undetermined.size()).kv("residual_rms", c.residual_rms)
@@ -179,6 +210,29 @@ struct IdentificationNode::Impl {
     }
   }
   void I_state(dds::ComponentState s, const std::string& d) { status.setState(s, d); }
+
+  // The last calibration this identifier published, kept on disk: checked, its version
+  // observed (numbering continues above it) and published again for late compensators.
+  void restore() {
+    auto loaded = dds::loadCalibrationFile(config.state_file);
+    if (!loaded) return;
+    if (auto* why = std::get_if<std::string>(&*loaded)) {
+      counters.rejected("calibration_state_refused");
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file).kv("detail", *why);
+      return;
+    }
+    const auto& message = std::get<m::Calibration>(*loaded);
+    auto checked = dds::checkCalibrationMessage(message, config.calibration_limits);
+    if (!checked.calibration || message.array_id() != config.settings.array_id) {
+      counters.rejected("calibration_state_refused");
+      dds::warnLog("calibration_state_refused").kv("file", config.state_file)
+          .kv("detail", checked.calibration ? "another array" : checked.problem.message);
+      return;
+    }
+    logic.observeVersion(message.version(), dds::wallClockNs() / 1000000, config.calibration_limits.version_future_ms);
+    if (calibration_writer.write(message))
+      dds::infoLog("calibration_restored").kv("version", message.version()).kv("file", config.state_file);
+  }
 };
 
 IdentificationNode::IdentificationNode(IdentificationConfig config)
@@ -193,6 +247,7 @@ int IdentificationNode::run() {
   dds::infoLog("identifier_ready").kv("method", st.method).kv("array_id", st.array_id)
       .kv("manoeuvre", st.use_manoeuvre).kv("target_window", st.use_target_window);
   I.status.setState(dds::ComponentState::Running, "collecting for " + st.method);
+  if (!I.config.state_file.empty()) I.restore();
   auto last_sample = std::chrono::steady_clock::now();
   bool idle_reported = true;
   while (!dds::Shutdown::requested()) {
@@ -221,7 +276,12 @@ int IdentificationNode::run() {
         if (r) I.logic.onRequest(*r);
         else I.counters.rejected("request_unknown_kind");
       } else if (auto* v = std::get_if<VersionSeen>(&*item)) {
-        if (v->array_id == st.array_id) I.logic.observeVersion(v->version);
+        if (v->array_id == st.array_id &&
+            !I.logic.observeVersion(v->version, dds::wallClockNs() / 1000000, I.config.calibration_limits.version_future_ms)) {
+          I.counters.rejected("version_implausible");
+          dds::warnLog("version_ignored").kv("version", v->version).kv("from", v->from)
+              .kv("detail", "dated beyond the clock-skew limit; an identifier never issues it");
+        }
       }
     }
     if (!idle_reported && std::chrono::steady_clock::now() - last_sample > std::chrono::milliseconds(I.config.idle_ms)) {

@@ -1,5 +1,8 @@
 #include "magtensor/dds/participant.hpp"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -28,6 +31,30 @@ void loadQosProfiles(const std::string& path) {
                    "' refused by the Fast DDS XML parser (missing, malformed or a duplicate profile name)");
   loaded.insert(path);
   infoLog("qos_profiles_loaded").kv("file", path);
+}
+
+std::vector<std::pair<std::string, std::string>> securityProperties(const ComponentConfig& c) {
+  if (c.security_dir.empty()) return {};
+  const std::string id = c.security_identity.empty() ? c.name : c.security_identity;
+  auto file = [&](const std::string& rel) {
+    const std::string path = std::filesystem::absolute(std::filesystem::path(c.security_dir) / rel).string();
+    if (::access(path.c_str(), R_OK) != 0)
+      throw DdsError("DDS Security: '" + path + "' missing or unreadable (identity '" + id +
+                     "'; make it with deploy/security/make-security.sh)");
+    return "file://" + path;
+  };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {auth + "identity_ca", file("ca.pem")},
+      {auth + "identity_certificate", file("identities/" + id + ".pem")},
+      {auth + "private_key", file("identities/" + id + ".key")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", file("ca.pem")},
+      {access + "governance", file("governance.p7s")},
+      {access + "permissions", file("permissions/" + id + ".p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
 }
 
 namespace rtps = eprosima::fastrtps::rtps;
@@ -186,12 +213,21 @@ void EndpointEvents::ackTimeout(std::uint64_t n, std::chrono::milliseconds waite
 
 }  // namespace detail
 
-Participant::Participant(int domain_id, const std::string& profile, const std::string& component_name)
+Participant::Participant(int domain_id, const std::string& profile, const std::string& component_name,
+                         const std::vector<std::pair<std::string, std::string>>& properties)
     : domain_id_(domain_id), component_(component_name), discovery_(std::make_unique<Discovery>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Discovery callbacks only: every endpoint status goes to the endpoint's own listener.
-  participant_ = factory->create_participant_with_profile(domain_id, profile, discovery_.get(),
-                                                          fdds::StatusMask::none());
+  if (properties.empty()) {
+    participant_ = factory->create_participant_with_profile(domain_id, profile, discovery_.get(),
+                                                            fdds::StatusMask::none());
+  } else {  // the profile's QoS plus the given properties (DDS Security: securityProperties())
+    fdds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("participant profile '" + profile + "' not found");
+    for (const auto& [k, v] : properties) qos.properties().properties().emplace_back(k, v);
+    participant_ = factory->create_participant(domain_id, qos, discovery_.get(), fdds::StatusMask::none());
+  }
   if (participant_ == nullptr)
     throw DdsError("cannot create a DomainParticipant in domain " + std::to_string(domain_id) +
                    " from profile '" + profile + "'");
@@ -203,7 +239,8 @@ Participant::Participant(int domain_id, const std::string& profile, const std::s
     throw DdsError("cannot create the publisher/subscriber of the participant in domain " +
                    std::to_string(domain_id));
   }
-  infoLog("participant_created").kv("domain", domain_id).kv("profile", profile);
+  infoLog("participant_created").kv("domain", domain_id).kv("profile", profile)
+      .kv("security", properties.empty() ? "off" : "on");
 }
 
 namespace {
@@ -219,6 +256,8 @@ fdds::DomainParticipantQos participantQos(const ComponentConfig& c) {
     throw DdsError("no participant profile '" + c.participant_profile + "' in the loaded QoS file '" +
                    c.qos_file + "'");
   qos.name(c.name + "@" + c.host);
+  // DDS Security (deploy/security/README.md): on when the config names a security directory.
+  for (const auto& [k, v] : securityProperties(c)) qos.properties().properties().emplace_back(k, v);
   auto& builtin = qos.wire_protocol().builtin;
   const auto& d = c.discovery;
   if (d.mode == "unicast") {
@@ -280,7 +319,7 @@ Participant::Participant(const ComponentConfig& common)
     peers += (peers.empty() ? "" : ",") + std::to_string(s.id) + "@" + s.address + ":" + std::to_string(s.port);
   infoLog("participant_created").kv("domain", common.domain).kv("profile", common.participant_profile)
       .kv("participant", common.name + "@" + common.host).kv("discovery", common.discovery.mode)
-      .kv("peers", peers);
+      .kv("peers", peers).kv("security", common.security_dir.empty() ? "off" : "on");
 }
 
 Participant::~Participant() {
