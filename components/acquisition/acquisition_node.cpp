@@ -8,6 +8,7 @@
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/safe_file.hpp"
 #include "magtensor/dds/shutdown.hpp"
 #include "magtensor/dds/status.hpp"
 #include "magtensor/scenario/scenario_xml.hpp"
@@ -212,10 +213,9 @@ int AcquisitionNode::run() {
   }
   I.status.setState(dds::ComponentState::Running, source->describe());
 
-  std::ofstream record;
+  dds::OutputFile record;  // no symlink followed, only our own file replaced (safe_file.hpp)
   if (!c.record_file.empty()) {
     record.open(c.record_file);
-    if (!record) throw std::runtime_error("cannot write record file '" + c.record_file + "'");
     record << "# recorded by " << c.common.name << " from " << source->describe() << "\n" << sampleCsvHeader() << "\n";
   }
   // A live stream brings its own pace; only the simulator and replays are paced.

@@ -9,6 +9,7 @@
 
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/paths.hpp"
+#include "magtensor/dds/safe_file.hpp"
 #include "manifest.hpp"
 #include "supervisor.hpp"
 #include "systemd_units.hpp"
@@ -102,11 +103,11 @@ int launchMain(int argc, char** argv) {
     const std::string launcher = (fs::path(dds::executableDirectory()) / "magtensor-launch").string();
     for (const auto& [name, text] : systemdUnits(m, launcher, file)) {
       const fs::path p = fs::path(unit_dir) / name;
-      fs::create_directories(p.parent_path());
-      std::ofstream out(p);
-      out << text;
-      if (!out) {
-        std::cerr << "magtensor-launch: cannot write " << p << "\n";
+      try {
+        dds::prepareOutputDirectory(p.parent_path().string());
+        dds::writeFileAtomically(p.string(), text);  // never through a planted symlink
+      } catch (const std::exception& e) {
+        std::cerr << "magtensor-launch: " << e.what() << "\n";
         return 1;
       }
       std::cout << p.string() << "\n";

@@ -1,5 +1,7 @@
 #include "supervisor.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -7,6 +9,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <regex>
 
 #include "magtensor/dds/log.hpp"
 
@@ -31,6 +34,73 @@ std::string joined(const std::vector<std::string>& argv) {
   return out;
 }
 }  // namespace
+
+std::optional<ShmCleanResult> parseShmClean(const std::string& output) {
+  std::smatch ports, segments;
+  if (!std::regex_search(output, ports, std::regex(R"((\d+) zombie ports cleaned)")) ||
+      !std::regex_search(output, segments, std::regex(R"((\d+) zombie segments cleaned)")))
+    return std::nullopt;
+  return ShmCleanResult{std::stoi(ports[1]), std::stoi(segments[1])};
+}
+
+void cleanStaleSharedMemory(const std::string& host, const std::string& reason) {
+  // `fastdds shm clean` (fastdds-tools): removes segments and ports whose lock no live process
+  // holds, so running it beside live components is safe. Bounded in time: a supervisor never
+  // hangs on it.
+  int out[2];
+  if (pipe2(out, O_CLOEXEC) != 0) {
+    warnLog("shm_clean_failed").kv("host", host).kv("reason", reason).kv("error", std::strerror(errno));
+    return;
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    dup2(out[1], STDERR_FILENO);
+    sigset_t s = handledSignals();
+    sigprocmask(SIG_UNBLOCK, &s, nullptr);
+    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
+    std::fprintf(stderr, "cannot run fastdds (package fastdds-tools): %s\n", std::strerror(errno));
+    _exit(127);
+  }
+  close(out[1]);
+  if (pid < 0) {
+    close(out[0]);
+    warnLog("shm_clean_failed").kv("host", host).kv("reason", reason).kv("error", std::strerror(errno));
+    return;
+  }
+  std::string text;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool timed_out = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{out[0], POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+    char buf[512];
+    const ssize_t n = read(out[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    if (text.size() < 4096) text.append(buf, static_cast<std::size_t>(n));
+  }
+  close(out[0]);
+  if (timed_out) kill(pid, SIGKILL);
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  const auto r = parseShmClean(text);
+  if (timed_out || !WIFEXITED(st) || WEXITSTATUS(st) != 0 || !r) {
+    for (auto& ch : text)
+      if (ch == '\n') ch = ' ';
+    warnLog("shm_clean_failed").kv("host", host).kv("reason", reason)
+        .kv("status", timed_out ? std::string("no exit within 30 s") : describeStatus(st)).kv("output", text);
+    return;
+  }
+  infoLog("shm_cleaned").kv("host", host).kv("reason", reason).kv("zombie_segments", r->zombie_segments)
+      .kv("zombie_ports", r->zombie_ports);
+}
 
 std::string describeStatus(int st) {
   if (WIFEXITED(st)) return "exit " + std::to_string(WEXITSTATUS(st));
@@ -85,6 +155,8 @@ void Supervisor::onExit(Child& c, int st) {
   const pid_t pid = c.pid;
   c.pid = -1;
   const bool clean = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  // A component that died (signal, or exit ≠ 0) may leave its Fast DDS shared memory behind.
+  if (!clean) cleanStaleSharedMemory(m_.host, c.spec->name + " " + describeStatus(st));
   if (c.spec->restart == "never" || (clean && c.spec->restart == "on-failure")) {
     c.done = true;
     (clean ? infoLog("component_exited") : warnLog("component_exited"))
@@ -117,6 +189,7 @@ void Supervisor::onExit(Child& c, int st) {
 }
 
 void Supervisor::stopAll() {
+  bool killed = false;
   // Reverse start order: consumers before their sources, the discovery server last.
   for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
     Child& c = *it;
@@ -133,16 +206,19 @@ void Supervisor::stopAll() {
           .kv("reason", "no exit " + std::to_string(m_.restart.stop_timeout_ms) + " ms after SIGTERM");
       kill(c.pid, SIGKILL);
       waitpid(c.pid, &st, 0);
+      killed = true;
     }
     infoLog("component_stopped").kv("name", c.spec->name).kv("host", m_.host).kv("pid", c.pid)
         .kv("status", describeStatus(st));
     c.pid = -1;
   }
+  if (killed) cleanStaleSharedMemory(m_.host, "components killed at stop");
 }
 
 int Supervisor::run() {
   infoLog("host_starting").kv("host", m_.host).kv("manifest", m_.file).kv("components", children_.size())
       .kv("discovery", m_.discovery.mode);
+  cleanStaleSharedMemory(m_.host, "start");  // what earlier runs killed left in /dev/shm
   for (auto& c : children_)
     if (!start(c)) gave_up_ = true;
   const sigset_t sigs = handledSignals();

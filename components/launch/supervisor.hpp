@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,16 @@ class Supervisor {
   std::vector<Child> children_;
   bool gave_up_ = false;
 };
+
+// Stale Fast DDS shared memory: `fastdds shm clean` at the supervisor's start, after a component
+// died (signal or exit ≠ 0) and after a stop that needed SIGKILL; logged as `shm_cleaned` with
+// the counts, or `shm_clean_failed` (e.g. fastdds-tools missing), never fatal.
+void cleanStaleSharedMemory(const std::string& host, const std::string& reason);
+struct ShmCleanResult {
+  int zombie_ports = 0, zombie_segments = 0;
+};
+// The counts in `fastdds shm clean`'s output; nullopt if it is not that output.
+std::optional<ShmCleanResult> parseShmClean(const std::string& output);
 
 // "exit 3" / "signal 9 (Killed)".
 std::string describeStatus(int wait_status);

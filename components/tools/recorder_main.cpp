@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -16,6 +17,7 @@
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/safe_file.hpp"
 #include "magtensor/dds/process.hpp"
 #include "magtensor/dds/shutdown.hpp"
 #include "magtensor/dds/status.hpp"
@@ -92,6 +94,10 @@ int run(int argc, char** argv) {
   const std::size_t expected = expect ? static_cast<std::size_t>(*expect) : samples.size();
   const std::uint64_t minv = min_version ? static_cast<std::uint64_t>(*min_version) : 0;
 
+  // Opened before recording, so a refused --out fails at once, not after the run. No symlink
+  // followed, only our own file replaced (safe_file.hpp).
+  std::unique_ptr<dds::OutputFile> out_csv;
+  if (out_file) out_csv = std::make_unique<dds::OutputFile>(*out_file);
   Recorder rec(minv);
   const CalibrationLimits limits;  // generous physical limits: the recorder applies none itself
   std::mutex mutex;
@@ -171,10 +177,10 @@ int run(int argc, char** argv) {
 
   std::lock_guard<std::mutex> l(mutex);
   if (out_file) {
-    std::ofstream out(*out_file);
+    auto& out = *out_csv;
     out << Recorder::csvHeader() << "\n";
     for (const auto& t : rec.tensors()) out << Recorder::csvLine(t) << "\n";
-    if (!out) throw std::runtime_error("cannot write '" + *out_file + "'");
+    out.close();  // throws naming the file if a write failed
   }
   const auto seq = rec.sequences(expected);
   std::ostringstream js;

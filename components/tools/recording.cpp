@@ -5,6 +5,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "magtensor/dds/safe_file.hpp"
 #include "topic_json.hpp"
 
 namespace magtensor::tools {
@@ -17,15 +18,12 @@ constexpr int kFormatVersion = 1;
 
 RecordingWriter::RecordingWriter(const std::string& directory, const std::vector<std::string>& roles,
                                  const std::map<std::string, std::string>& topic_names) {
-  std::error_code ec;
-  fs::create_directories(directory, ec);
-  if (ec) throw std::runtime_error("cannot create recording directory '" + directory + "': " + ec.message());
+  dds::prepareOutputDirectory(directory);  // created, or ours and not a symlink
   for (const auto& role : roles) {
     const auto& info = topicInfo(role);
     auto f = std::make_unique<File>();
     f->path = (fs::path(directory) / (role + ".jsonl")).string();
-    f->out.open(f->path, std::ios::trunc);
-    if (!f->out) throw std::runtime_error("cannot write '" + f->path + "'");
+    f->out.open(f->path);  // no symlink followed, only our own file replaced (safe_file.hpp)
     json header = {{"magtensor_recording", kFormatVersion},
                    {"role", role},
                    {"topic", topic_names.count(role) ? topic_names.at(role) : "magtensor/" + role},

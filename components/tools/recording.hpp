@@ -13,11 +13,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "magtensor/dds/safe_file.hpp"
+
 namespace magtensor::tools {
 
 class RecordingWriter {
  public:
-  // Creates `directory` if needed and one file per role (existing files are replaced).
+  // Creates `directory` if needed (refused if a symlink or another user's) and one file per
+  // role (the overwrite rule of safe_file.hpp: only our own regular files are replaced).
   RecordingWriter(const std::string& directory, const std::vector<std::string>& roles,
                   const std::map<std::string, std::string>& topic_names);
   void append(const std::string& role, std::int64_t t_ns, const nlohmann::json& sample);
@@ -26,7 +29,7 @@ class RecordingWriter {
 
  private:
   struct File {
-    std::ofstream out;
+    dds::OutputFile out;
     std::string path;
     std::uint64_t count = 0;
   };

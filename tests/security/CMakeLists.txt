@@ -11,7 +11,9 @@ set(security_cases
   calibration_attacks 173
   capture 174  # capture uses 174 and 175
   calibration_persisted 176
-  bad_inputs 177)
+  bad_inputs 177
+  output_files 178
+  supervisor_shm 179)
 while(security_cases)
   list(POP_FRONT security_cases name domain)
   add_test(NAME security.${name}
@@ -27,3 +29,4 @@ magtensor_add_gtest(eval_non_finite_test SOURCES eval_non_finite_test.cpp LIBS m
 add_test(NAME fuzz.short_run COMMAND bash ${MAGTENSOR_SOURCE_DIR}/tests/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz-build 10)
 set_tests_properties(fuzz.short_run PROPERTIES TIMEOUT 1800 LABELS fuzz)
 magtensor_add_gtest(bounded_buffers_test SOURCES bounded_buffers_test.cpp LIBS magtensor_identification_logic LABELS security)
+magtensor_add_gtest(safe_file_test SOURCES safe_file_test.cpp LIBS magtensor_safe_file LABELS security)

@@ -310,8 +310,124 @@ def case_bad_inputs(s):
     print("empty, all-rejected and directory inputs exit non-zero naming the problem; CR-only file: 10/10 samples")
 
 
+def case_output_files(s):
+    """Output files (safe_file.hpp): a planted symlink, another user's file or a planted directory
+    symlink is refused naming the file and left untouched; normal outputs are written, and a
+    re-run replaces our own."""
+    victim = os.path.join(s.work, "victim.txt")
+    with open(victim, "w") as f:
+        f.write("precious\n")
+    victim_dir = os.path.join(s.work, "victim-dir")
+    os.makedirs(victim_dir)
+
+    def planted(name, target=victim):
+        p = os.path.join(s.work, name)
+        os.symlink(target, p)
+        return p
+
+    def refused(p, pattern, timeout=60):
+        rc = p.wait_exit(timeout)
+        check(rc not in (0, None), f"{p.name}: exit code {rc}, expected a refusal; log {p.log_path}")
+        p.wait_log(pattern, 5)
+
+    refused(s.acquisition("acquisition-symlink", "--record", planted("record.csv"), "--truth", "false"),
+            r"event=fatal error=\"output file '[^']*/record\.csv': is a symlink; refusing to write through it")
+    # The recorder opens --out before recording: refused at once, not after its 60 s timeout.
+    t0 = time.monotonic()
+    refused(s.start("recorder-symlink", "magtensor-recorder", "recorder.xml", "--out", planted("tensors.csv"),
+                    "--timeout-ms", "60000"), r"output file '[^']*/tensors\.csv': is a symlink", 30)
+    check(time.monotonic() - t0 < 30, "recorder refused --out only after recording")
+    rec_dir = os.path.join(s.work, "rec")
+    os.makedirs(rec_dir)
+    os.symlink(victim, os.path.join(rec_dir, "tensor.jsonl"))
+    refused(s.start("record-symlink-file", "magtensor-record", "record.xml", "--out", rec_dir, "--topics", "tensor",
+                    "--duration-ms", "20000"), r"output file '[^']*/rec/tensor\.jsonl': is a symlink")
+    refused(s.start("record-symlink-dir", "magtensor-record", "record.xml", "--out", planted("rec-link", victim_dir),
+                    "--topics", "tensor", "--duration-ms", "20000"),
+            r"output directory '[^']*/rec-link': is a symlink; refusing to write into it")
+    # Unit files: magtensor-launch --systemd into a directory with a planted unit name.
+    units = os.path.join(s.work, "units")
+    os.makedirs(units)
+    os.symlink(victim, os.path.join(units, "magtensor.target"))
+    r = subprocess.run([os.path.join(s.bin, "magtensor-launch"), "--systemd", units,
+                        os.path.join(s.src, "deploy", "hosts", "single-host.xml")],
+                       capture_output=True, text=True, timeout=60)
+    check(r.returncode == 1 and "magtensor.target': is a symlink" in r.stderr,
+          f"launch --systemd through a planted unit symlink: rc {r.returncode}, {r.stderr.strip()}")
+    if os.geteuid() == 0:  # a file of another user (root may give one away; the isolated runner is root)
+        theirs = os.path.join(s.work, "theirs.csv")
+        with open(theirs, "w") as f:
+            f.write("theirs\n")
+        os.chown(theirs, 65534, 65534)
+        refused(s.acquisition("acquisition-theirs", "--record", theirs, "--truth", "false"),
+                r"output file '[^']*/theirs\.csv': belongs to uid 65534")
+        with open(theirs) as f:
+            check(f.read() == "theirs\n", "another user's file was changed")
+    with open(victim) as f:
+        check(f.read() == "precious\n", "the symlink target was changed")
+    check(os.listdir(victim_dir) == [], f"files written into the planted directory: {os.listdir(victim_dir)}")
+    # Normal outputs still work, and a re-run replaces our own file (not appended).
+    good = os.path.join(s.work, "good.csv")
+    sizes = []
+    for run in range(2):
+        acq = s.acquisition(f"acquisition-record-{run}", "--record", good, "--truth", "false")
+        check(acq.wait_exit(120) == 0, f"recording run {run} failed; log {acq.log_path}")
+        with open(good) as f:
+            text = f.read()
+        check(text.count("# recorded by") == 1, f"run {run}: {text.count('# recorded by')} headers in {good}")
+        sizes.append(len(text))
+    check(sizes[0] == sizes[1] and sizes[0] > 1000, f"record file sizes {sizes}")
+    rec = s.start("recorder-good", "magtensor-recorder", "recorder.xml", "--out", os.path.join(s.work, "t.csv"),
+                  "--timeout-ms", "500")
+    rec.wait_exit(60)
+    with open(os.path.join(s.work, "t.csv")) as f:
+        check(f.readline().startswith("sequence"), "recorder CSV header missing")
+    print("planted symlinks (record, --out, ROLE.jsonl, recording directory, unit file) and another user's file "
+          f"refused naming the file, targets untouched; {sizes[0]}-byte record file written and replaced")
+
+
+def case_supervisor_shm(s):
+    """magtensor-launch removes the shared memory a SIGKILLed component left (fastdds shm clean)."""
+    deploy = os.path.join(s.src, "deploy")
+    manifest = os.path.join(s.work, "host.xml")
+    with open(manifest, "w") as f:
+        f.write(f"""<?xml version="1.0"?>
+<magtensor_host name="shmtest">
+  <dds domain="{s.domain}" qos_file="{deploy}/qos/magtensor.xml" participant_profile="magtensor_participant_loopback"/>
+  <restart limit="3" window_s="60" backoff_ms="200" backoff_max_ms="400" stop_timeout_ms="5000"/>
+  <component name="compensation" config="{deploy}/config/compensation.xml" restart="always"/>
+</magtensor_host>
+""")
+    sup = Proc("launch", [os.path.join(s.bin, "magtensor-launch"), manifest], s.work)
+    s.procs.append(sup)
+    sup.wait_log(r"event=shm_cleaned .*reason=start", 60)
+    m, i = sup.wait_log(r"event=component_started name=compensation .*pid=(\d+)", 60)
+    pid = int(m.group(1))
+    segments = set()
+    deadline = time.monotonic() + 60
+    while not segments and time.monotonic() < deadline:  # the participant maps its segment
+        try:
+            with open(f"/proc/{pid}/maps") as f:
+                segments = {os.path.basename(l.split()[-1]) for l in f if "/dev/shm/fastrtps_" in l}
+        except OSError:
+            pass
+        time.sleep(0.1)
+    check(segments, f"compensation (pid {pid}) mapped no Fast DDS shared memory")
+    os.kill(pid, 9)
+    m, _ = sup.wait_log(r"event=shm_cleaned .*reason=\"compensation signal 9.*zombie_segments=(\d+)", 60, i)
+    check(int(m.group(1)) >= 1, f"no zombie segment cleaned: {m.group(0)}")
+    left = {f for f in segments if os.path.exists(os.path.join("/dev/shm", f))}
+    check(not left, f"segments of the killed component still in /dev/shm: {left}")
+    sup.wait_log(r"event=component_started name=compensation", 60, i + 1)
+    sup.p.send_signal(15)
+    check(sup.wait_exit(30) == 0, f"supervisor did not stop cleanly; log {sup.log_path}")
+    print(f"killed component's {len(segments)} mapped shared-memory files removed by the supervisor "
+          f"({m.group(0).split('zombie_segments=')[1]} zombie segments)")
+
+
 CASES = {"calibration_persisted": case_calibration_persisted, "bad_inputs": case_bad_inputs,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
-         "calibration_attacks": case_calibration_attacks}
+         "calibration_attacks": case_calibration_attacks, "output_files": case_output_files,
+         "supervisor_shm": case_supervisor_shm}
 
 
 def main():

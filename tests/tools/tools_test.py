@@ -79,7 +79,7 @@ def case_errors(s):
          r"--topics: unknown topic 'bogus'"),
         ("replay-missing", ["magtensor-replay", os.path.join(s.o.work, "nowhere")], 2, r"nowhere' is not a directory"),
         ("record-unwritable", ["magtensor-record", "--out", os.path.join(s.o.work, "a-file", "rec")], 1,
-         r"cannot create recording directory '.*a-file/rec'"),
+         r"output directory '.*a-file/rec': cannot create or use: Not a directory"),
     ]
     with open(os.path.join(s.o.work, "a-file"), "w") as f:
         f.write("not a directory\n")

@@ -16,6 +16,7 @@
 #include <fastcdr/FastBuffer.h>
 
 #include "calibrationPubSubTypes.h"
+#include "magtensor/dds/safe_file.hpp"
 
 namespace magtensor::dds {
 
@@ -25,10 +26,6 @@ std::uint64_t fnv1a(const unsigned char* p, std::size_t n) {
   std::uint64_t h = 1469598103934665603ULL;
   for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
   return h;
-}
-
-[[noreturn]] void fail(const std::string& path, const std::string& step) {
-  throw std::runtime_error("calibration file '" + path + "': " + step + ": " + std::strerror(errno));
 }
 
 }  // namespace
@@ -41,46 +38,12 @@ void saveCalibrationFile(const std::string& path, const msg::Calibration& c) {
   char header[96];
   const int hn = std::snprintf(header, sizeof header, "magtensor-calibration 1 %u %016llx\n", payload.length,
                                static_cast<unsigned long long>(fnv1a(payload.data, payload.length)));
-  struct stat st {};
-  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode))
-    throw std::runtime_error("calibration file '" + path + "' is a symlink; refusing to write through it");
-  const std::filesystem::path target(path);
-  const std::string dir = target.has_parent_path() ? target.parent_path().string() : ".";
-  std::string tmp = (std::filesystem::path(dir) / ("." + target.filename().string() + ".XXXXXX")).string();
-  std::vector<char> name(tmp.begin(), tmp.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());  // O_CREAT|O_EXCL: never an existing file or symlink
-  if (fd < 0) fail(path, "cannot create a temporary file in '" + dir + "'");
-  tmp = name.data();
-  auto write_all = [&](const void* p, std::size_t n) {
-    const char* b = static_cast<const char*>(p);
-    while (n > 0) {
-      const ssize_t w = ::write(fd, b, n);
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) return false;
-      b += w;
-      n -= static_cast<std::size_t>(w);
-    }
-    return true;
-  };
-  if (!write_all(header, static_cast<std::size_t>(hn)) || !write_all(payload.data, payload.length) || ::fsync(fd) != 0) {
-    const int e = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    errno = e;
-    fail(path, "cannot write '" + tmp + "'");
-  }
-  ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    errno = e;
-    fail(path, "cannot rename '" + tmp + "' over it");
-  }
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);  // the rename itself survives a power cut
-    ::close(dfd);
+  std::string bytes(header, static_cast<std::size_t>(hn));
+  bytes.append(reinterpret_cast<const char*>(payload.data), payload.length);
+  try {
+    writeFileAtomically(path, bytes);  // temp + fsync + rename + dir fsync; never through a symlink
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("calibration ") + e.what());
   }
 }
 
