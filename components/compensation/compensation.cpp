@@ -41,9 +41,6 @@ std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t 
   for (const auto& e : c.eddy) finite = finite && e.allFinite();
   finite = finite && std::isfinite(c.eddy_sample_period_s);
   if (!finite) return Rejection{"calibration_not_finite", name + " has non-finite parameters"};
-  if (c.eddy_sample_period_s < 0.0 || (c.hasEddy() && c.kind != CalibrationKind::SensorLevel))
-    return Rejection{"calibration_bad_eddy", name + " has eddy terms with a negative sample period or on a "
-                                                    "calibration kind other than sensor_level"};
   current_ = c;
   return std::nullopt;
 }

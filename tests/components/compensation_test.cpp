@@ -148,11 +148,14 @@ TEST(CompensatorTest, EddyTermsAreAppliedStatefullyAsOffline) {
     if (k == 0 || k == 9) EXPECT_LT((r.compensated - compensatedTensor(no_eddy, geo, s.raw)).norm(), 1e-9) << k;
     else EXPECT_GT((r.compensated - compensatedTensor(no_eddy, geo, s.raw)).norm(), 1e-3) << k;
   }
+  // Eddy rules live in the one check every consumer runs first (checkCalibration(),
+  // tests/security/calibration_check_test.cpp); the compensator still never applies
+  // non-finite terms whatever it is offered.
   Calibration bad = cal;
   bad.version = 4;
-  bad.eddy_sample_period_s = -0.1;
+  bad.eddy[2](0, 1) = std::nan("");
   ASSERT_TRUE(c.offer(bad, 1).has_value());
-  EXPECT_EQ(c.offer(bad, 1)->reason, "calibration_bad_eddy");
+  EXPECT_EQ(c.offer(bad, 1)->reason, "calibration_not_finite");
 }
 
 }  // namespace

@@ -36,12 +36,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int i = 0; i < 3; ++i) s.offset[i] = next(0.0);
   }
   c.residual_rms = next(0.0);
+  // §10 eddy terms (appended, so older inputs keep their meaning): period, then 4 × 9 entries.
+  c.eddy_sample_period_s = next(0.0);
+  for (auto& e : c.eddy)
+    for (int i = 0; i < 9; ++i) e(i / 3, i % 3) = next(0.0);
   const CalibrationLimits limits;
   if (!checkCalibration(c, "fuzz-identifier", limits, 1'800'000'000'000)) {
+    // Accepted => finite output, through the stateful eddy filter over a turning field (the
+    // derivative of every order 1..4 is exercised).
     const Tetrahedron geo({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)});
-    SensorVectors raw;
-    for (int i = 0; i < kSensorCount; ++i) raw[i] = Vec3(20000 + i, 1000, 45000);
-    if (!compensatedTensor(c, geo, raw).allFinite()) __builtin_trap();  // accepted => finite output
+    EddyFilter filter;
+    for (std::uint64_t k = 0; k < 6; ++k) {
+      SensorVectors raw;
+      const double a = 0.1 * static_cast<double>(k);
+      for (int i = 0; i < kSensorCount; ++i) raw[i] = Vec3(20000 * std::cos(a) + i, 20000 * std::sin(a), 45000);
+      if (!compensatedTensor(c, geo, raw, filter, k).allFinite()) __builtin_trap();
+    }
   }
   return 0;
 }

@@ -123,6 +123,117 @@ TEST(CalibrationCheck, BoundsFromErrorRanges) {
   EXPECT_EQ(reasonOf(c, L), "calibration_out_of_bounds");
 }
 
+// §10 eddy terms (issue 13): one more rule in the same check, for every consumer.
+Calibration withEddy() {
+  Calibration c = sensorLevel();
+  c.method = "sensor-level-eddy";
+  c.eddy_sample_period_s = 0.1;
+  for (int i = 0; i < kSensorCount; ++i)
+    for (int k = 0; k < 9; ++k) c.eddy[i](k / 3, k % 3) = 5e-4 * std::sin(1.0 + i + 0.7 * k);  // s, as vehicle.xml
+  return c;
+}
+
+std::string messageOf(const Calibration& c, const CalibrationLimits& L = {}) {
+  auto p = checkCalibration(c, "identification", L, kNow);
+  return p ? p->message : "";
+}
+
+TEST(CalibrationCheck, EddyTermsAreFiniteOnlyOnSensorLevelWithAPlausiblePeriod) {
+  EXPECT_EQ(reasonOf(withEddy()), "");
+  Calibration c = withEddy();
+  c.eddy[2](1, 0) = std::nan("");
+  EXPECT_EQ(reasonOf(c), "calibration_not_finite");
+  EXPECT_NE(messageOf(c).find("sensor 3 eddy(2,1)"), std::string::npos) << messageOf(c);
+  c = withEddy();
+  c.eddy_sample_period_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(reasonOf(c), "calibration_not_finite");
+  c.eddy_sample_period_s = std::nan("");
+  EXPECT_EQ(reasonOf(c), "calibration_not_finite");
+  c.eddy_sample_period_s = -0.1;
+  EXPECT_EQ(reasonOf(c), "calibration_bad_eddy");
+  EXPECT_NE(messageOf(c).find("negative"), std::string::npos);
+  c.eddy_sample_period_s = 0.0;  // terms the compensator would silently ignore
+  EXPECT_EQ(reasonOf(c), "calibration_bad_eddy");
+  EXPECT_NE(messageOf(c).find("without a sample period"), std::string::npos);
+  c.eddy = {Mat3::Zero(), Mat3::Zero(), Mat3::Zero(), Mat3::Zero()};
+  EXPECT_EQ(reasonOf(c), "") << "no eddy terms at all: a plain sensor-level calibration";
+  // Only sensor-level calibrations have eddy terms (a linearised one never applies them).
+  Calibration lin = linearised();
+  lin.eddy = withEddy().eddy;
+  lin.eddy_sample_period_s = 0.1;
+  EXPECT_EQ(reasonOf(lin), "calibration_bad_eddy");
+  EXPECT_NE(messageOf(lin).find("sensor_level calibrations only"), std::string::npos) << messageOf(lin);
+  lin.eddy = c.eddy;  // zero terms, but a period
+  EXPECT_EQ(reasonOf(lin), "calibration_bad_eddy");
+  // Sampling intervals outside 10 kHz .. 0.1 Hz.
+  c = withEddy();
+  c.eddy_sample_period_s = 1e-6;
+  EXPECT_EQ(reasonOf(c), "calibration_out_of_bounds");
+  c.eddy_sample_period_s = 100;
+  EXPECT_EQ(reasonOf(c), "calibration_out_of_bounds");
+  EXPECT_NE(messageOf(c).find("eddy_sample_period_s = 100 s"), std::string::npos) << messageOf(c);
+}
+
+TEST(CalibrationCheck, EddyMagnitudeBoundFollowsTheMatrixBound) {
+  Calibration c = withEddy();
+  c.eddy[3](2, 2) = 1.01 * CalibrationLimits{}.eddy_max_s;
+  EXPECT_EQ(reasonOf(c), "calibration_out_of_bounds");
+  EXPECT_NE(messageOf(c).find("sensor 4 eddy(3,3)"), std::string::npos) << messageOf(c);
+  // Derived limits: the eddy field of a 1 rad/s turn within the share of the field M may correct.
+  const Scenario sc = loadScenarioFile(std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/scenarios/vehicle.xml");
+  const CalibrationLimits L = calibrationLimitsFor(sc.error_ranges, Tetrahedron(sc.nominalPositions()), 3.0);
+  EXPECT_DOUBLE_EQ(L.eddy_max_s, L.m_deviation_max * 1.0);
+  EXPECT_EQ(reasonOf(withEddy(), L), "");
+  c = withEddy();
+  c.eddy[0](0, 1) = -1.01 * L.eddy_max_s;
+  EXPECT_EQ(reasonOf(c, L), "calibration_out_of_bounds");
+  c.eddy[0](0, 1) = 0.99 * L.eddy_max_s;
+  EXPECT_EQ(reasonOf(c, L), "");
+}
+
+TEST(CalibrationCheck, EddyFilterMatrixMustBeWellConditioned) {
+  // The filter solves (I + (w0/Δt)·eddy[0]) c = ... per sample (w0 = 25/12 at order 4):
+  // eddy[0] = −0.0479·e1e1ᵀ s at Δt = 0.1 s leaves 1 − 0.998 on one axis (cond ≈ 500).
+  CalibrationLimits wide;
+  wide.eddy_max_s = 1.0;
+  EXPECT_EQ(wide.eddy_filter_condition_max, 100.0);
+  Calibration c = withEddy();
+  c.eddy[0] = Mat3(Eigen::Vector3d(-0.0479, 0, 0).asDiagonal());
+  auto p = checkCalibration(c, "id", wide, kNow);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->reason, "calibration_ill_conditioned");
+  EXPECT_NE(p->message.find("order 4"), std::string::npos) << p->message;
+  c.eddy[0] = Mat3(Eigen::Vector3d(-0.3, 0, 0).asDiagonal());  // det < 0 already at order 1
+  p = checkCalibration(c, "id", wide, kNow);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->reason, "calibration_ill_conditioned");
+  EXPECT_NE(p->message.find("order 1"), std::string::npos) << p->message;
+  // Accepted ones compensate to finite values through the stateful filter.
+  const Tetrahedron geo({Vec3(0, 0, 0), Vec3(0.5, 0, 0), Vec3(0, 0.5, 0), Vec3(0, 0, 0.5)});
+  c = withEddy();
+  ASSERT_EQ(reasonOf(c), "");
+  EddyFilter filter;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    SensorVectors raw;
+    for (int i = 0; i < kSensorCount; ++i) raw[i] = Vec3(20000 * std::cos(0.05 * k), 20000 * std::sin(0.05 * k), 45000);
+    EXPECT_TRUE(compensatedTensor(c, geo, raw, filter, k).allFinite()) << k;
+  }
+}
+
+TEST(CalibrationIntake, EddyTermsOfAMessageAreCheckedNotThrown) {
+  Calibration c = withEddy();
+  c.version = calibrationVersion(dds::wallClockNs() / 1000000 - 5000, 1);  // the intake checks against the wall clock
+  c.eddy_sample_period_s = -0.1;
+  dds::CheckedCalibration r;
+  EXPECT_NO_THROW(r = dds::checkCalibrationMessage(dds::toMsg(c, 1, "identification", 0), {}));
+  EXPECT_FALSE(r.calibration);
+  EXPECT_EQ(r.problem.reason, "calibration_bad_eddy");
+  c.eddy_sample_period_s = 0.1;
+  r = dds::checkCalibrationMessage(dds::toMsg(c, 1, "identification", 0), {});
+  ASSERT_TRUE(r.calibration) << r.problem.message;
+  EXPECT_EQ(r.calibration->eddy[1], withEddy().eddy[1]);
+}
+
 TEST(CalibrationCheck, VersionsAreTimeBasedAndNeverReused) {
   const std::uint64_t a = nextCalibrationVersion(0, kNow);
   EXPECT_EQ(calibrationVersionTimeMs(a), kNow);

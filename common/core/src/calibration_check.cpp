@@ -39,6 +39,50 @@ std::optional<std::string> firstOutside(const M& m, const R& reference, double m
   return std::nullopt;
 }
 
+double conditionNumber(const Mat3& m) {
+  const auto sv = Eigen::JacobiSVD<Mat3>(m).singularValues();
+  return sv(0) / sv(2);
+}
+
+// §10 eddy terms: B̂_i = M_i(B'_i − o_i) − eddy[i]·d̂, d̂ the causal difference of sensor 1's
+// eddy-corrected field over samples eddy_sample_period_s apart, solved per sample from
+// (I + (w0/Δt)·eddy[0]) c_k = ... (EddyFilter), so that matrix must be well conditioned too.
+std::optional<CalibrationProblem> checkEddy(const Calibration& c, const std::string& name, const CalibrationLimits& L) {
+  const double dt = c.eddy_sample_period_s;
+  if (!std::isfinite(dt)) return problem("calibration_not_finite", name + ": eddy_sample_period_s = " + num(dt));
+  bool any = false;
+  for (int i = 0; i < kSensorCount; ++i) {
+    if (auto w = firstOutside(c.eddy[i], Mat3::Zero(), INFINITY, "eddy"))
+      return problem("calibration_not_finite", name + ": sensor " + std::to_string(i + 1) + " " + *w);
+    any = any || !c.eddy[i].isZero(0.0);
+  }
+  if (dt < 0) return problem("calibration_bad_eddy", name + ": eddy_sample_period_s = " + num(dt) + " s is negative");
+  if (c.kind != CalibrationKind::SensorLevel && (any || dt != 0))
+    return problem("calibration_bad_eddy", name + " (" + toString(c.kind) +
+                                               "): eddy terms belong to sensor_level calibrations only");
+  if (dt == 0) {
+    if (any) return problem("calibration_bad_eddy", name + ": eddy terms without a sample period (eddy_sample_period_s 0)");
+    return std::nullopt;
+  }
+  if (dt < L.eddy_period_min_s || dt > L.eddy_period_max_s)
+    return problem("calibration_out_of_bounds", name + ": eddy_sample_period_s = " + num(dt) + " s outside " +
+                                                    num(L.eddy_period_min_s) + ".." + num(L.eddy_period_max_s) + " s");
+  for (int i = 0; i < kSensorCount; ++i)
+    if (auto w = firstOutside(c.eddy[i], Mat3::Zero(), L.eddy_max_s, "eddy"))
+      return problem("calibration_out_of_bounds", name + ": sensor " + std::to_string(i + 1) + " " + *w +
+                                                      " s outside ±" + num(L.eddy_max_s) + " s");
+  for (int order = 1; order <= kEddyDerivativeOrder; ++order) {
+    const Mat3 a = Mat3::Identity() + (backwardDifferenceWeights(order)[0] / dt) * c.eddy[0];
+    const double det = a.determinant(), cond = conditionNumber(a);
+    if (!(det > 0) || !(cond <= L.eddy_filter_condition_max))
+      return problem("calibration_ill_conditioned",
+                     name + ": the eddy filter's matrix I + (w0/dt)·eddy of sensor 1 (order " + std::to_string(order) +
+                         ") has det " + num(det) + ", condition number " + num(cond) + " (limit " +
+                         num(L.eddy_filter_condition_max) + ")");
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 bool calibrationKindKnown(std::int64_t raw_kind) { return raw_kind >= 0 && raw_kind <= 2; }
@@ -65,6 +109,7 @@ std::optional<CalibrationProblem> checkCalibration(const Calibration& c, const s
 
   const Eigen::Matrix<double, 3, 9> zero_e = Eigen::Matrix<double, 3, 9>::Zero();
   const Mat3 zero3 = Mat3::Zero(), eye3 = Mat3::Identity();
+  if (auto p = checkEddy(c, name, L)) return p;
   if (c.kind == CalibrationKind::Linearised) {
     if (auto w = firstOutside(c.ef.E, zero_e, INFINITY, "E")) return problem("calibration_not_finite", name + ": " + *w);
     if (auto w = firstOutside(c.ef.F, zero3, INFINITY, "F")) return problem("calibration_not_finite", name + ": " + *w);
@@ -88,9 +133,7 @@ std::optional<CalibrationProblem> checkCalibration(const Calibration& c, const s
                                                           num(s.offset[a]) + " nT outside ±" + num(L.offset_max));
       const double det = s.M.determinant();
       if (!(det > 0)) return problem("calibration_ill_conditioned", who + "det M = " + num(det) + " (must be > 0)");
-      const Eigen::JacobiSVD<Mat3> svd(s.M);
-      const auto sv = svd.singularValues();
-      const double cond = sv(0) / sv(2);
+      const double cond = conditionNumber(s.M);
       if (!(cond <= L.condition_max))
         return problem("calibration_ill_conditioned", who + "condition number of M = " + num(cond) +
                                                           " above " + num(L.condition_max));

@@ -25,6 +25,7 @@ CalibrationLimits calibrationLimitsFor(const ErrorRanges& r, const Tetrahedron& 
   // M = (I + K)^-1: |M − I| ≤ |K| / (1 − κ) entrywise (Neumann series), κ < 1.
   const double m = margin * kappa < 0.9 ? margin * k_entry / (1 - margin * kappa) : 0.5;
   L.m_deviation_max = std::clamp(m, 0.05, 0.5);
+  L.eddy_max_s = L.m_deviation_max * 1.0;  // 1 rad/s turn (CalibrationLimits::eddy_max_s)
   L.offset_max = std::max(margin * r.offset * (1 + 2 * r.misalignment), 1000.0);
   // cond(I + K) ≤ (1 + κ) / (1 − κ).
   L.condition_max = margin * kappa < 0.9 ? std::max((1 + margin * kappa) / (1 - margin * kappa), 1.5) : 100.0;

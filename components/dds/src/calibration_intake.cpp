@@ -52,6 +52,11 @@ CalibrationLimits readCalibrationLimits(const XmlConfig& xml, const tinyxml2::XM
   positive("offset_max_nT", L.offset_max);
   positive("condition_max", L.condition_max);
   positive("residual_max", L.residual_max);
+  positive("eddy_max_s", L.eddy_max_s);
+  positive("eddy_period_min_s", L.eddy_period_min_s);
+  positive("eddy_period_max_s", L.eddy_period_max_s);
+  positive("eddy_filter_condition_max", L.eddy_filter_condition_max);
+  if (L.eddy_period_max_s < L.eddy_period_min_s) xml.fail(e, "eddy_period_max_s must not be below eddy_period_min_s");
   const long future = xml.integer(e, "version_future_ms", L.version_future_ms, 0, 86400000L);
   if (future < 0 || future > 86400000L) xml.fail(e, "version_future_ms must be in 0..86400000");
   L.version_future_ms = future;

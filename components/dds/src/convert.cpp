@@ -183,10 +183,7 @@ Calibration fromMsg(const msg::Calibration& m) {
   c.wall_ms = m.wall_ms();
   c.version = m.version();
   for (int i = 0; i < kSensorCount; ++i) c.eddy[i] = fromMsg(m.eddy()[i]);  // §10
-  c.eddy_sample_period_s = m.eddy_sample_period_s();
-  if (!(c.eddy_sample_period_s >= 0.0))
-    throw std::invalid_argument("calibration eddy_sample_period_s " + std::to_string(c.eddy_sample_period_s) +
-                                " is negative or not a number");
+  c.eddy_sample_period_s = m.eddy_sample_period_s();  // checked, with the rest, by checkCalibration()
   return c;
 }
 

@@ -19,6 +19,16 @@ struct CalibrationLimits {
   double offset_max = 1.0e5;     // |offset| per axis, nT
   double condition_max = 100.0;  // 2-norm condition number of each sensor M
   double residual_max = 1.0e9;   // residual_rms (nT/m or nT)
+  // §10 eddy terms (sensor-level calibrations only). |eddy(r,c)|: the eddy field of a 1 rad/s
+  // turn (|dB/dt| ≤ |B|·1 rad/s) may be at most the share of the field M may correct, so the
+  // default is m_deviation_max × 1 s; the sample period they were identified at must be a
+  // plausible sampling interval (10 kHz .. 0.1 Hz).
+  double eddy_max_s = 0.5;
+  double eddy_period_min_s = 1.0e-4;
+  double eddy_period_max_s = 10.0;
+  // The eddy filter solves (I + (w0/Δt)·eddy[0]) c = ... each sample: its condition number is
+  // how much it amplifies a reading's noise (not a sensor error, so not derived from the ranges).
+  double eddy_filter_condition_max = 100.0;
   std::size_t name_max = 64;     // method and identifier names: 1..name_max printable chars
   // Versions are time-based (calibrationVersion()): one whose time lies further than this
   // in the future of the checking clock is refused, so an injected 2^64−1 cannot lock out
