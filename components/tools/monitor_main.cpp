@@ -5,6 +5,9 @@
 // where liveliness misses it while other participants are alive, #4373). Liveliness changes
 // are logged too. Every line names the component and its host. Runs until SIGINT/SIGTERM, or
 // --duration-ms.
+#include <map>
+#include <mutex>
+
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/heartbeat.hpp"
 #include "magtensor/dds/log.hpp"
@@ -48,6 +51,8 @@ int run(int argc, char** argv) {
   dds::Participant participant(common);
   dds::HeartbeatTracker tracker(periods);
   dds::ClockOffsetCheck clock(common.clock_max_offset_ms);
+  std::map<std::string, std::uint64_t> refused;  // impersonating statuses, by the name they claim
+  std::mutex refused_mutex;
   auto report = [](const dds::HeartbeatEvent& e) {
     using K = dds::HeartbeatEvent::Kind;
     auto line = e.kind == K::Gone ? dds::warnLog(std::string("component_") + dds::toString(e.kind))
@@ -59,6 +64,15 @@ int run(int argc, char** argv) {
   dds::Subscriber<msg::ComponentStatus, msg::ComponentStatusPubSubType> reader(
       participant, common.topic("status"),
       [&](const msg::ComponentStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
+        // Security mode: a status counts only from the writer of that component's own partition.
+        if (const auto why = dds::statusImpersonation(participant, s.component_name().to_string(),
+                                                      info.publication_handle)) {
+          std::lock_guard<std::mutex> l(refused_mutex);
+          if (++refused[s.component_name().to_string()] == 1)  // then counted, not logged per sample
+            dds::warnLog("status_refused").kv("claimed", s.component_name().to_string())
+                .kv("host", s.host().to_string()).kv("state", stateName(s.state())).kv("detail", *why);
+          return;
+        }
         dds::reportClockOffset(clock, s.host().to_string(), s.component_name().to_string(),
                                static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1000000000LL +
                                    info.source_timestamp.nanosec());
@@ -88,6 +102,8 @@ int run(int argc, char** argv) {
     for (const auto& e : tracker.check(dds::HeartbeatTracker::Clock::now())) report(e);
     if (std::chrono::steady_clock::now() > until) break;
   }
+  std::lock_guard<std::mutex> l(refused_mutex);
+  for (const auto& [name, n] : refused) dds::warnLog("status_refused_total").kv("claimed", name).kv("count", n);
   return 0;
 }
 }  // namespace

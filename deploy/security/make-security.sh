@@ -4,7 +4,8 @@
 #   OUT/ca.pem, OUT/ca.key              CA of identities and of permissions (keep ca.key offline)
 #   OUT/governance.xml, .p7s            domain rules: authenticated, encrypted, access-controlled
 #   OUT/identities/<id>.pem, <id>.key   one certificate + private key per component
-#   OUT/permissions/<id>.xml, .p7s      what each identity may publish (signed by the CA)
+#   OUT/permissions/<id>.xml, .p7s      what each identity may publish (signed by the CA); its
+#                                       status only in partition magtensor_status_<id>
 # Usage: make-security.sh OUT [identities-file | id:role ...]
 #   default identities: identities.txt beside this script. Re-running adds/renews identities
 #   with the same CA (an existing OUT/ca.key is reused). Private keys are mode 0600 and are
@@ -104,12 +105,22 @@ for entry in "${entries[@]}"; do
     echo "    <grant name=\"$id\">"
     echo "      <subject_name>CN=$id,O=magtensor</subject_name>"
     echo "      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>"
+    # Its own status only: Fast DDS takes the first rule naming a topic, so this rule decides
+    # every status writer of the identity and grants just the partition of its name.
     echo '      <allow_rule>'
     echo "        <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>"
-    echo '        <publish><topics><topic>magtensor/status</topic>'
-    for t in $publish; do echo "          <topic>$t</topic>"; done
-    echo '        </topics></publish>'
-    echo '        <subscribe><topics><topic>magtensor/*</topic></topics></subscribe>'
+    echo '        <publish><topics><topic>magtensor/status</topic></topics>'
+    echo "          <partitions><partition>magtensor_status_$id</partition></partitions></publish>"
+    echo '      </allow_rule>'
+    echo '      <allow_rule>'
+    echo "        <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>"
+    if [ -n "$publish" ]; then
+      echo '        <publish><topics>'
+      for t in $publish; do echo "          <topic>$t</topic>"; done
+      echo '        </topics></publish>'
+    fi
+    echo '        <subscribe><topics><topic>magtensor/*</topic></topics>'
+    echo '          <partitions><partition>*</partition></partitions></subscribe>'
     echo '      </allow_rule>'
     echo '      <default>DENY</default>'
     echo '    </grant>'

@@ -13,7 +13,8 @@ set(security_cases
   calibration_persisted 176
   bad_inputs 177
   output_files 178
-  supervisor_shm 179)
+  supervisor_shm 179
+  status_identity 180)
 while(security_cases)
   list(POP_FRONT security_cases name domain)
   add_test(NAME security.${name}

@@ -1,7 +1,8 @@
 // magtensor-test-inject: what an attacker on the domain does (issue 10), for the security and
 // calibration-check tests. Publishes calibrations (or raw samples) built from the project's IDL
 // with chosen values, waits for readers to match, and reports how many matched.
-//   --what calibration|raw   --version V|max   --e VALUE   --kind N   --identifier NAME
+//   --what calibration|raw|status   --version V|max   --e VALUE   --kind N   --identifier NAME
+//   --claim NAME (status: the component it claims to be, state error)
 //   --count N   --match-wait-ms MS   plus the common options (--security-dir, --domain, ...)
 #include <chrono>
 #include <iostream>
@@ -16,18 +17,20 @@
 #include "magtensor/dds/participant.hpp"
 #include "magtensor/dds/process.hpp"
 #include "sensorPubSubTypes.h"
+#include "statusPubSubTypes.h"
 
 namespace magtensor {
 int injectMain(int argc, char** argv) {
   return dds::runProcess("inject", [&] {
     dds::CommandLine cli("magtensor-test-inject", "Injects calibrations or raw samples (tests only).");
-    std::string what = "calibration", version = "now", identifier = "intruder";
+    std::string what = "calibration", version = "now", identifier = "intruder", claim = "compensation";
     double e = 1e-4, count = 3, wait_ms = 10000, kind = 1, readers = 1;
     cli.add("--what", "W", "calibration or raw", [&](const std::string& v) { what = v; });
     cli.add("--version", "V", "calibration version, 'max' or 'now'", [&](const std::string& v) { version = v; });
     cli.add("--e", "X", "value of every E entry", [&](const std::string& v) { e = dds::parseNumber(v, "--e"); });
     cli.add("--kind", "N", "raw kind value", [&](const std::string& v) { kind = dds::parseNumber(v, "--kind"); });
     cli.add("--identifier", "NAME", "identifier field", [&](const std::string& v) { identifier = v; });
+    cli.add("--claim", "NAME", "status: component name it claims", [&](const std::string& v) { claim = v; });
     cli.add("--readers", "N", "readers to wait for", [&](const std::string& v) { readers = dds::parseNumber(v, "--readers"); });
     cli.add("--count", "N", "messages", [&](const std::string& v) { count = dds::parseNumber(v, "--count"); });
     cli.add("--match-wait-ms", "MS", "wait for readers", [&](const std::string& v) { wait_ms = dds::parseNumber(v, "--match-wait-ms"); });
@@ -57,6 +60,22 @@ int injectMain(int argc, char** argv) {
       msg::Calibration m = dds::toMsg(c, 1, identifier, dds::wallClockNs());
       m.kind(static_cast<msg::CalibrationKind>(static_cast<int>(kind)));
       for (int i = 0; i < static_cast<int>(count); ++i) w.write(m);
+      w.waitForAcknowledgments(std::chrono::milliseconds(3000));
+    } else if (what == "status") {
+      // A status claiming to be another component, in error (the monitor showed it, issue 10).
+      dds::Publisher<msg::ComponentStatus, msg::ComponentStatusPubSubType> w(participant, common.topic("status"));
+      matched = wait_match(w);
+      msg::ComponentStatus st;
+      st.component_name(claim);
+      st.host(common.host);
+      st.state(msg::STATE_ERROR);
+      st.detail("injected");
+      st.status_period_ms(1000);
+      for (int i = 0; i < static_cast<int>(count); ++i) {
+        st.timestamp_ns(dds::wallClockNs());
+        w.write(st);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
       w.waitForAcknowledgments(std::chrono::milliseconds(3000));
     } else {
       dds::Publisher<msg::RawArraySample, msg::RawArraySamplePubSubType> w(participant, common.topic("raw_sample"));

@@ -425,9 +425,52 @@ def case_supervisor_shm(s):
           f"({m.group(0).split('zombie_segments=')[1]} zombie segments)")
 
 
+def case_status_identity(s):
+    """Security mode: each component writes only its own status. An identity may publish status
+    only in the partition of its own name (permissions), and the monitor believes a status only
+    when the name it carries is its writer's partition: a valid identity cannot pass a status off
+    as another component's."""
+    sec_dir = make_material(s, os.path.join(s.work, "sec"), "compensation:compensation", "monitor:observer",
+                            "recorder:observer")
+    mon = s.start("monitor", "magtensor-monitor", "monitor.xml", *secure(s, sec_dir, "monitor"))
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *secure(s, sec_dir, "compensation"))
+    mon.wait_log(r"event=component_status name=compensation .*state=running", 120)  # secure discovery is slow
+
+    def inject_status(name, *extra):
+        p = start_inject(s, name, "--what", "status", "--readers", "2", "--match-wait-ms", "60000", "--count", "10",
+                         *extra)
+        return p
+
+    # Control: the recorder identity's own status reaches the monitor and is shown.
+    ok = inject_status("inject-own-status", "--name", "recorder", "--claim", "recorder", *secure(s, sec_dir, "recorder"))
+    check(ok.wait_exit(120) == 0 and ok.json()["matched"] == 2, f"own status not delivered: {ok.stdout}; {ok.log_path}")
+    mon.wait_log(r"event=component_status name=recorder .*state=error", 30)
+    # Its status claiming to be the compensation, from its own partition: delivered, refused.
+    spoof = inject_status("inject-claims-compensation", "--name", "recorder", "--claim", "compensation",
+                          *secure(s, sec_dir, "recorder"))
+    check(spoof.wait_exit(120) == 0 and spoof.json()["matched"] == 2, f"spoof not delivered: {spoof.stdout}")
+    mon.wait_log(r"event=status_refused claimed=compensation .*status partition of 'recorder'", 30)
+    # Writing in the compensation's partition (named compensation, identity recorder): the
+    # identity's permissions refuse the status writer itself.
+    other = inject_status("inject-in-compensation-partition", "--name", "compensation", "--claim", "compensation",
+                          *secure(s, sec_dir, "recorder"))
+    rc = other.wait_exit(120)
+    check(rc != 0, f"the recorder identity created a status writer in the compensation's partition (rc {rc})")
+    other.wait_log(r"cannot create a DataWriter on topic 'magtensor/status'", 5)
+    # The compensation's own status is still believed, and no "compensation state=error" was shown.
+    n = len(mon.lines)
+    mon.wait_log(r"event=component_status name=compensation .*state=running", 30, n)
+    bad = [l for l in mon.lines if "name=compensation" in l and "state=error" in l]
+    check(not bad, f"the monitor showed an impersonated compensation status: {bad[:2]}")
+    for p in (comp, mon):
+        check(p.stop() == 0, f"{p.name} did not stop cleanly; log {p.log_path}")
+    print("secured: the recorder identity's own status shown; its status claiming 'compensation' refused by the "
+          "monitor (status_refused); a status writer in the compensation's partition refused by its permissions")
+
+
 CASES = {"calibration_persisted": case_calibration_persisted, "bad_inputs": case_bad_inputs,"secured_pipeline": case_secured_pipeline, "capture": case_capture,
          "calibration_attacks": case_calibration_attacks, "output_files": case_output_files,
-         "supervisor_shm": case_supervisor_shm}
+         "supervisor_shm": case_supervisor_shm, "status_identity": case_status_identity}
 
 
 def main():

@@ -96,6 +96,7 @@ def main():
         end = t0 + o.minutes * 60
         warm = None
         runs = published = rejected_acq = 0
+        timeline = []  # after every run: minutes, RSS MB per process, localiser's buffer fill
         while time.monotonic() < end:
             acq = start(f"acquisition-{runs}", "magtensor-acquisition", cfg["acquisition.xml"], "--pace", "real-time",
                         "--wait-readers", "3", "--truth", "false")
@@ -108,6 +109,14 @@ def main():
             runs += 1
             if warm is None and time.monotonic() - t0 >= 60:
                 warm = {n: proc_stats(p.p.pid) for n, p in long_running.items()}
+            point = {"min": round((time.monotonic() - t0) / 60, 2)}
+            point.update({n: round(proc_stats(p.p.pid)[1] / 1024, 1) for n, p in long_running.items()})
+            fill = [l for l in loc.lines if "event=calibration_applied" in l]
+            if fill:
+                m = re.search(r"history=(\d+) quiet_samples=(\d+)", fill[-1])
+                if m:
+                    point["loc_history"], point["loc_quiet"] = int(m.group(1)), int(m.group(2))
+            timeline.append(point)
         elapsed = time.monotonic() - t0
         final = {n: proc_stats(p.p.pid) for n, p in long_running.items()}
         warm = warm or final
@@ -122,6 +131,12 @@ def main():
             "processes": {n: {"rss_after_1_min_MB": round(warm[n][1] / 1024, 1),
                               "rss_end_MB": round(final[n][1] / 1024, 1),
                               "cpu_percent": round(100 * final[n][0] / elapsed, 1)} for n in final},
+            # RSS over the second half of the run (bounded buffers such as the localiser's
+            # history_samples and quiet samples fill during the first minutes).
+            "rss_second_half_MB": {n: [min(p[n] for p in timeline[len(timeline) // 2:]),
+                                       max(p[n] for p in timeline[len(timeline) // 2:])] for n in final}
+            if timeline else {},
+            "timeline": timeline,
         }
         if summary["lost"] != 0:
             failures.append(f"{summary['lost']} samples lost")

@@ -36,6 +36,10 @@ void loadQosProfiles(const std::string& path) {
 std::vector<std::pair<std::string, std::string>> securityProperties(const ComponentConfig& c) {
   if (c.security_dir.empty()) return {};
   const std::string id = c.security_identity.empty() ? c.name : c.security_identity;
+  // Names become permission and partition patterns: no pattern characters in them.
+  for (const std::string* n : {&id, &c.name})
+    if (n->find_first_of("*?[]\\") != std::string::npos)
+      throw DdsError("DDS Security: name '" + *n + "' contains a pattern character (* ? [ ] \\)");
   auto file = [&](const std::string& rel) {
     const std::string path = std::filesystem::absolute(std::filesystem::path(c.security_dir) / rel).string();
     if (::access(path.c_str(), R_OK) != 0)
@@ -72,8 +76,11 @@ struct Participant::Discovery : fdds::DomainParticipantListener {
       names[prefix] = info.info.m_participantName.to_string();
   }
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
-    endpoint(writers, info.info.topicName().to_string(), info.info.guid(),
-             info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+    const bool removed = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
+    endpoint(writers, info.info.topicName().to_string(), info.info.guid(), removed);
+    std::lock_guard<std::mutex> l(mutex);
+    if (removed) writer_partitions.erase(info.info.guid());
+    else writer_partitions[info.info.guid()] = info.info.m_qos.m_partition.getNames();
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
     endpoint(readers, info.info.topicName().to_string(), info.info.guid(),
@@ -88,7 +95,19 @@ struct Participant::Discovery : fdds::DomainParticipantListener {
   mutable std::mutex mutex;
   std::map<rtps::GuidPrefix_t, std::string> names;
   std::map<std::string, std::set<rtps::GUID_t>> writers, readers;  // by topic
+  std::map<rtps::GUID_t, std::vector<std::string>> writer_partitions;  // as the writer declared them
 };
+
+std::optional<std::string> Participant::statusWriterName(const fdds::InstanceHandle_t& handle) const {
+  const rtps::GUID_t guid = rtps::iHandle2GUID(handle);
+  std::lock_guard<std::mutex> l(discovery_->mutex);
+  const auto it = discovery_->writer_partitions.find(guid);
+  if (it == discovery_->writer_partitions.end() || it->second.size() != 1) return std::nullopt;
+  const std::string& p = it->second.front();
+  const std::string prefix = kStatusPartitionPrefix;
+  if (p.compare(0, prefix.size(), prefix) != 0) return std::nullopt;
+  return p.substr(prefix.size());
+}
 
 std::string Participant::describeRemote(const rtps::GUID_t& guid) const {
   std::ostringstream o;
@@ -307,6 +326,25 @@ Participant::Participant(const ComponentConfig& common)
                    " from profile '" + common.participant_profile + "' (discovery " + common.discovery.mode + ")");
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!common.security_dir.empty() && publisher_ != nullptr && subscriber_ != nullptr) {
+    // "Each component writes only its own status": its status writer goes in the partition of
+    // its name, which only its identity's permissions grant (checked again by every reader
+    // against the writer's signed permissions); readers take every partition and check that
+    // the name in a status is its writer's (statusImpersonation()).
+    status_topic_ = common.topic("status").name;
+    fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+    pq.partition().push_back((kStatusPartitionPrefix + common.name).c_str());
+    fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back("*");
+    status_publisher_ = participant_->create_publisher(pq);
+    status_subscriber_ = participant_->create_subscriber(sq);
+    if (status_publisher_ == nullptr || status_subscriber_ == nullptr) {
+      participant_->delete_contained_entities();
+      factory->delete_participant(participant_);
+      throw DdsError("cannot create the status publisher/subscriber (partition " + std::string(kStatusPartitionPrefix) +
+                     common.name + ") in domain " + std::to_string(common.domain));
+    }
+  }
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
@@ -327,6 +365,8 @@ Participant::~Participant() {
   if (participant_ == nullptr) return;
   if (publisher_ != nullptr) participant_->delete_publisher(publisher_);
   if (subscriber_ != nullptr) participant_->delete_subscriber(subscriber_);
+  if (status_publisher_ != nullptr) participant_->delete_publisher(status_publisher_);
+  if (status_subscriber_ != nullptr) participant_->delete_subscriber(status_subscriber_);
   for (auto& [name, t] : topics_) participant_->delete_topic(t);
   // Anything left over (should be nothing) goes with the participant.
   participant_->delete_contained_entities();

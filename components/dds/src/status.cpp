@@ -85,13 +85,24 @@ void reportClockOffset(ClockOffsetCheck& clock, const std::string& host, const s
     infoLog("clock_offset_ok").kv("host", host).kv("via", via).kv("offset_ms", r.offset_ms).kv("bound_ms", clock.bound_ms());
 }
 
+std::optional<std::string> statusImpersonation(const Participant& p, const std::string& claimed,
+                                               const fdds::InstanceHandle_t& publication_handle) {
+  if (!p.statusPartitioned()) return std::nullopt;
+  const auto writer = p.statusWriterName(publication_handle);
+  if (!writer) return "status naming '" + claimed + "' from a writer in no status partition";
+  if (*writer != claimed)
+    return "status naming '" + claimed + "' written in the status partition of '" + *writer + "'";
+  return std::nullopt;
+}
+
 struct StatusReporter::Impl {
   Impl(Participant& p, const ComponentConfig& c, Counters& k)
-      : config(c), counters(k), events(p.events()), writer(p, c.topic("status")),
+      : participant(p), config(c), counters(k), events(p.events()), writer(p, c.topic("status")),
         host(c.host),
         clock(c.clock_max_offset_ms),
         peers_reader(p, c.topic("status"), [this](const magtensor::msg::ComponentStatus& s, const fdds::SampleInfo& info) {
           if (s.component_name().to_string() == config.name) return;
+          if (statusImpersonation(participant, s.component_name().to_string(), info.publication_handle)) return;
           reportClockOffset(clock, s.host().to_string(), s.component_name().to_string(), sourceTimestampNs(info));
           for (const auto& e : peers.onStatus(s.component_name().to_string(), s.host().to_string(), s.process_id(),
                                               stateText(s.state()), s.detail().to_string(),
@@ -99,6 +110,7 @@ struct StatusReporter::Impl {
                                               HeartbeatTracker::Clock::now()))
             logPeerEvent(e);
         }) {}
+  Participant& participant;
   ComponentConfig config;
   Counters& counters;
   EventCounters& events;

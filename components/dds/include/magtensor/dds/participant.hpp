@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <algorithm>
 #include <stdexcept>
@@ -39,6 +40,10 @@
 namespace magtensor::dds {
 
 namespace fdds = eprosima::fastdds::dds;
+
+// Status partition of a component in the security mode: prefix + component name
+// (deploy/security/make-security.sh grants each identity only its own).
+constexpr const char* kStatusPartitionPrefix = "magtensor_status_";
 
 // Raised when a DDS entity cannot be created; the message names the topic and profile.
 class DdsError : public std::runtime_error {
@@ -75,6 +80,20 @@ class Participant {
   fdds::Topic* topic(const std::string& name, fdds::TypeSupport type);
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
+  // The publisher/subscriber an endpoint of `topic` uses. In the security mode the status
+  // topic has its own: the writer in partition kStatusPartitionPrefix + this component's name
+  // (its permissions grant only that one), readers in every partition ("*").
+  fdds::Publisher* publisherFor(const std::string& topic) {
+    return topic == status_topic_ && status_publisher_ ? status_publisher_ : publisher_;
+  }
+  fdds::Subscriber* subscriberFor(const std::string& topic) {
+    return topic == status_topic_ && status_subscriber_ ? status_subscriber_ : subscriber_;
+  }
+  // Security mode: the component name of the status partition of the remote writer behind
+  // `publication_handle` (SampleInfo), as discovered; nullopt when the writer is unknown or not
+  // in a status partition. Discovery reports a writer before it is matched, so before any sample.
+  std::optional<std::string> statusWriterName(const fdds::InstanceHandle_t& publication_handle) const;
+  bool statusPartitioned() const { return status_publisher_ != nullptr; }
 
   // QoS events of every endpoint of this participant (the status topic publishes them).
   EventCounters& events() { return events_; }
@@ -96,6 +115,9 @@ class Participant {
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
+  std::string status_topic_;
+  fdds::Publisher* status_publisher_ = nullptr;    // security mode only
+  fdds::Subscriber* status_subscriber_ = nullptr;  // security mode only
   std::map<std::string, fdds::Topic*> topics_;
   std::mutex mutex_;
 };
@@ -139,18 +161,19 @@ class Publisher {
   Publisher(Participant& p, const std::string& topic_name, const std::string& profile)
       : participant_(p), topic_name_(topic_name), profile_(profile), listener_(p, topic_name) {
     fdds::Topic* topic = p.topic(topic_name, fdds::TypeSupport(new PubSubType()));
-    writer_ = p.publisher()->create_datawriter_with_profile(topic, profile, &listener_,
+    writer_ = p.publisherFor(topic_name)->create_datawriter_with_profile(topic, profile, &listener_,
                                                             fdds::StatusMask::all());
     if (writer_ == nullptr)
       throw DdsError("cannot create a DataWriter on topic '" + topic_name + "' from profile '" +
-                     profile + "' (is the profile in the loaded QoS file?)");
+                     profile + "' (is the profile in the loaded QoS file? with DDS Security: do this identity's "
+                     "permissions allow it, and is the component's name its identity?)");
     const auto q = writer_->get_qos();
     if (q.history().kind == fdds::KEEP_LAST_HISTORY_QOS) depth_ = q.history().depth;
   }
   ~Publisher() {
     if (writer_ != nullptr) {
       writer_->set_listener(nullptr);
-      participant_.publisher()->delete_datawriter(writer_);
+      participant_.publisherFor(topic_name_)->delete_datawriter(writer_);
     }
   }
   Publisher(const Publisher&) = delete;
@@ -239,7 +262,7 @@ class Subscriber {
     listener_.callback = std::move(cb);
     listener_.on_liveliness = std::move(on_liveliness);
     fdds::Topic* topic = p.topic(topic_name, fdds::TypeSupport(new PubSubType()));
-    reader_ = p.subscriber()->create_datareader_with_profile(topic, profile, &listener_,
+    reader_ = p.subscriberFor(topic_name)->create_datareader_with_profile(topic, profile, &listener_,
                                                              fdds::StatusMask::all());
     if (reader_ == nullptr)
       throw DdsError("cannot create a DataReader on topic '" + topic_name + "' from profile '" +
@@ -248,7 +271,7 @@ class Subscriber {
   ~Subscriber() {
     if (reader_ != nullptr) {
       reader_->set_listener(nullptr);
-      participant_.subscriber()->delete_datareader(reader_);
+      participant_.subscriberFor(topic_name_)->delete_datareader(reader_);
     }
   }
   Subscriber(const Subscriber&) = delete;

@@ -6,7 +6,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+
+#include <fastdds/rtps/common/InstanceHandle.h>
 
 #include "magtensor/dds/config.hpp"
 
@@ -40,6 +43,12 @@ class ClockOffsetCheck;
 // host), clock_offset_high (above the bound: warn), clock_offset_ok (back under it).
 void reportClockOffset(ClockOffsetCheck& clock, const std::string& host, const std::string& via,
                        std::int64_t source_ns);
+
+// Security mode: why a received status must not be believed — the component it names is not the
+// one whose partition (and so permissions) its writer has; nullopt when it may be (always, when
+// security is off: then anyone on the domain can write any status).
+std::optional<std::string> statusImpersonation(const Participant& p, const std::string& claimed_name,
+                                               const eprosima::fastrtps::rtps::InstanceHandle_t& publication_handle);
 
 class StatusReporter {
  public:
