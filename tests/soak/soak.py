@@ -6,7 +6,9 @@ pass), a compensator, a uniform-field identifier and a localiser running through
 
 Reports samples in (acquisition published), out (compensator published), rejected, lost
 (in - compensator received; must be 0) and each long-running process's RSS (after the first
-minute and at the end) and CPU.
+minute, at the end, and after every run with the localiser's history/quiet-sample fill) and CPU.
+Fails if any process grows by more than 1 MB after warm-up (the run after the localiser's
+bounded history, history_samples, is full).
 
 usage: /work/wt/isolated python3 tests/soak/soak.py --build build [--minutes 10] [--domain 190]
 """
@@ -138,6 +140,19 @@ def main():
             if timeline else {},
             "timeline": timeline,
         }
+        # Flat after warm-up: once the localiser's bounded history is full (plus one run), no
+        # process may grow by more than 1 MB to the end.
+        full = [i for i, p in enumerate(timeline) if p.get("loc_history", 0) >= max(q.get("loc_history", 0) for q in timeline)]
+        if full and full[0] + 1 < len(timeline):
+            w = timeline[full[0] + 1]
+            summary["warm_at_min"] = w["min"]
+            for n in final:
+                grew = timeline[-1][n] - w[n]
+                summary["processes"][n]["rss_growth_after_warm_MB"] = round(grew, 1)
+                if grew > 1.0:
+                    failures.append(f"{n} RSS grew {grew:.1f} MB after warm-up ({w[n]} -> {timeline[-1][n]} MB)")
+        else:
+            failures.append("run too short to see the localiser's history fill (use --minutes 10)")
         if summary["lost"] != 0:
             failures.append(f"{summary['lost']} samples lost")
     except Exception as e:  # noqa: BLE001
