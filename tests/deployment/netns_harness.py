@@ -293,13 +293,14 @@ def case_kill_compensator(s):
     pid, _ = pid_of(mission, "compensation")
     payload.wait_log(r"event=component_started name=localisation", 20)
     sensor = s.launch("sensor", "three-host/sensor.xml")
-    _, i = mission.wait_log(r"component=compensation event=calibration_applied version=1 ", 90)
+    m, i = mission.wait_log(r"component=compensation event=calibration_applied version=(\d+) ", 90)
+    version = m.group(1)  # time-based (issue 10): whatever the identifier issued
     killed_at = time.monotonic()
     os.kill(pid, signal.SIGKILL)
     mission.wait_log(rf"event=component_died name=compensation host=mission pid={pid} status=\"?signal 9", 5, i)
     new_pid, k = pid_of(mission, "compensation", i + 1)
     check(new_pid != pid, "compensator not restarted")
-    mission.wait_log(r"component=compensation event=calibration_applied version=1 ", 20, k)
+    mission.wait_log(rf"component=compensation event=calibration_applied version={version} ", 20, k)
     applied = time.monotonic() - killed_at
     m, _ = payload.wait_log(rf"component=monitor event=component_(restarted|gone) name=compensation host=mission", 10)
     check(sensor.wait_exit(150) == 0, f"sensor host failed; log {sensor.log_path}")
@@ -310,8 +311,8 @@ def case_kill_compensator(s):
     j = recorder_json(payload)
     check(j["missing"] > 0, f"no gap reported although the compensator was killed: {j}")
     check(j["distinct_sequences"] + j["missing"] == 650, f"sequence accounting off: {j}")
-    check(j["versions"].get("1", 0) > 0, f"no tensors compensated with version 1 after the restart: {j['versions']}")
-    print(f"compensator killed (pid {pid}), restarted as pid {new_pid}, calibration 1 applied again "
+    check(j["versions"].get(version, 0) > 0, f"no tensors compensated with version {version} after the restart: {j['versions']}")
+    print(f"compensator killed (pid {pid}), restarted as pid {new_pid}, the same calibration applied again "
           f"{applied:.1f} s after the kill; monitor: {m.group(1)}; recorder: gap of {j['missing']} tensors")
 
 
@@ -353,22 +354,56 @@ def case_monitor_names_dead_host(s):
           f"{seen['identification']:.2f} s (others alive), then restarted")
 
 
+def arrival_gaps(csv_path, t0_ns, t1_ns):
+    """Largest gap between consecutive tensor arrivals (received_ns, this kernel's wall clock)
+    at a recorder, over the arrivals inside [t0_ns, t1_ns] plus the one just before t0."""
+    import csv
+    with open(csv_path, newline="") as f:
+        arrivals = sorted(int(r["received_ns"]) for r in csv.DictReader(f))
+    inside = [t for t in arrivals if t0_ns <= t <= t1_ns]
+    before = [t for t in arrivals if t < t0_ns]
+    check(len(inside) > 0, f"{csv_path}: no tensor arrived between the cut and the restore")
+    seq = before[-1:] + inside
+    return max(b - a for a, b in zip(seq, seq[1:])) / 1e9, len(inside)
+
+
 def case_link_cut(s):
     """The payload host's link cut for 10 s and restored: the mission host's components name the
     payload host's components lost and back (with the host), the payload host's monitor names
-    the mission host's back, nobody is restarted, and the cut host recovers by itself."""
+    the mission host's back, nobody is restarted, and the cut host recovers by itself. A
+    recorder on the sensor host (a healthy host, tensors over the network from the mission
+    host) sees no gap above two sample periods while the payload host is cut off: no writer
+    waits for the unreachable readers (issue 8's data path)."""
     mission = s.launch("mission", "three-host/mission.xml")
     payload = s.launch("payload", "three-host/payload.xml")
+    manifest = os.path.join(s.work, "sensor-recorder.xml")
+    deploy = os.path.join(s.src, "deploy")
+    with open(manifest, "w") as f:
+        f.write(f"""<?xml version="1.0"?>
+<magtensor_host name="sensor">
+  <dds domain="0" qos_file="{deploy}/qos/magtensor.xml"/>
+  <discovery mode="multicast"/>
+  <component name="recorder-sensor" config="{deploy}/config/recorder.xml">
+    <arg value="--scenario"/><arg value="{deploy}/scenarios/paper.xml"/>
+    <arg value="--out"/><arg value="sensor-tensors.csv"/>
+    <arg value="--timeout-ms"/><arg value="600000"/>
+  </component>
+</magtensor_host>
+""")
+    watcher = s.launch("sensor", manifest, name="sensor-recorder")
     payload.wait_log(r"event=component_started name=localisation", 20)
+    watcher.wait_log(r"event=component_started name=recorder-sensor", 20)
     sensor = s.launch("sensor", "three-host/sensor.xml")
-    _, i = mission.wait_log(r"component=compensation event=calibration_applied version=1 ", 90)
+    _, i = mission.wait_log(r"component=compensation event=calibration_applied version=\d+ ", 90)
     time.sleep(2)
     s.net.cut("payload")
     cut_at = time.monotonic()
+    cut_ns = time.time_ns()
     # The mission host's components name the payload host's components as gone.
     m, _ = mission.wait_log(r"component=compensation event=peer_gone name=(localisation|recorder|monitor) host=payload", 6, i)
     lost_after = time.monotonic() - cut_at
     time.sleep(max(0.0, 10 - (time.monotonic() - cut_at)))
+    restore_ns = time.time_ns()
     s.net.restore("payload")
     restored_at = time.monotonic()
     mission.wait_log(r"component=compensation event=peer_returned name=(localisation|recorder|monitor) host=payload", 20, i)
@@ -383,8 +418,15 @@ def case_link_cut(s):
     check(payload.wait_exit(30) == 0, f"payload host did not stop cleanly; log {payload.log_path}")
     j = recorder_json(payload)
     check(j["distinct_sequences"] > 0, f"payload recorded nothing: {j}")
+    watcher.p.send_signal(signal.SIGTERM)
+    check(watcher.wait_exit(30) == 0, f"sensor-side recorder did not stop cleanly; log {watcher.log_path}")
+    import xml.etree.ElementTree as ET
+    period = 1.0 / float(ET.parse(os.path.join(deploy, "scenarios", "paper.xml")).getroot().find("sample_rate").text)
+    gap, n = arrival_gaps(os.path.join(s.work, "sensor", "sensor-tensors.csv"), cut_ns, restore_ns)
+    check(gap <= 2 * period, f"healthy host's tensors stalled {gap:.3f} s (> 2 periods) while the payload host was cut off")
     print(f"payload cut 10 s: named lost by the mission host after {lost_after:.1f} s, back {back_after:.1f} s "
-          f"after the link returned; payload recorder {j['distinct_sequences']}/650 distinct, missing {j['missing']}")
+          f"after the link returned; payload recorder {j['distinct_sequences']}/650 distinct, missing {j['missing']}; "
+          f"sensor-host recorder during the cut: {n} tensors, longest gap {gap * 1000:.0f} ms (limit {2 * period * 1000:.0f})")
 
 
 def case_late_host_calibration(s):
@@ -393,14 +435,15 @@ def case_late_host_calibration(s):
     mission = s.launch("mission", "three-host/mission.xml")
     mission.wait_log(r"event=component_started name=identification host=mission", 20)
     sensor = s.launch("sensor", "three-host/sensor.xml")
-    mission.wait_log(r"component=identification event=calibration_published version=1 method=sensor-level", 90)
+    m, _ = mission.wait_log(r"component=identification event=calibration_published version=(\d+) method=sensor-level", 90)
+    version = m.group(1)
     payload = s.launch("payload", "three-host/payload.xml")
     t0 = time.monotonic()
-    payload.wait_log(r"component=localisation event=calibration_applied version=1 ", 30)
-    payload.wait_log(r"component=recorder event=calibration_received version=1 method=sensor-level", 30)
+    payload.wait_log(rf"component=localisation event=calibration_applied version={version} ", 30)
+    payload.wait_log(rf"component=recorder event=calibration_received version={version} method=sensor-level", 30)
     got = time.monotonic() - t0
     check(sensor.p.poll() is None or sensor.p.returncode == 0, f"sensor host failed; log {sensor.log_path}")
-    print(f"late payload host got calibration 1 (sensor-level) {got:.1f} s after its launcher started")
+    print(f"late payload host got calibration {version} (sensor-level) {got:.1f} s after its launcher started")
 
 
 def case_cut_during_manoeuvre(s):
@@ -432,7 +475,8 @@ def case_identifier_swap(s):
     comp_pid, _ = pid_of(mission, "compensation")
     ident_pid, _ = pid_of(mission, "identification")
     sensor = s.launch("sensor", "three-host/sensor.xml")
-    mission.wait_log(r"component=compensation event=calibration_applied version=1 method=sensor-level", 90)
+    m, _ = mission.wait_log(r"component=compensation event=calibration_applied version=(\d+) method=sensor-level", 90)
+    first = int(m.group(1))
     os.kill(ident_pid, signal.SIGTERM)  # stopped, not failed: its supervisor leaves it stopped
     mission.wait_log(rf"event=component_exited name=identification host=mission pid={ident_pid} .*restart=no", 10)
     check(sensor.wait_exit(60) == 0, f"sensor host failed; log {sensor.log_path}")
@@ -452,11 +496,11 @@ def case_identifier_swap(s):
     sensor2 = s.launch("sensor", "three-host/sensor.xml", name="sensor-2")  # the next manoeuvre
     m, _ = mission.wait_log(r"component=compensation event=calibration_applied version=(\d+) method=uniform-field "
                             r"kind=\S+ identifier=identification-uf ", 90)
-    check(int(m.group(1)) == 2, f"new calibration has version {m.group(1)}, expected 2 (above the 1 in use)")
+    check(int(m.group(1)) > first, f"new calibration has version {m.group(1)}, not above the {first} in use")
     for line in mission.lines:
         check(not re.search(r"event=component_(died|restarting) name=compensation", line), f"compensator restarted: {line}")
     check(sensor2.p.poll() is None or sensor2.p.returncode == 0, f"second sensor run failed; log {sensor2.log_path}")
-    print(f"identifier swapped across hosts: compensator pid {comp_pid} applied uniform-field version 2")
+    print(f"identifier swapped across hosts: compensator pid {comp_pid} applied uniform-field version {m.group(1)} (above {first})")
 
 
 def case_demo(s):
