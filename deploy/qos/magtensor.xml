@@ -49,14 +49,32 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- Vehicle deployment (the three magtensor_participant profiles below): UDPv4 on every
+           interface and NO shared memory, also between processes on the same computer. Fast DDS
+           2.9.1's shared-memory transport leaves a crash-restarted process deaf to the peers of
+           its own host: the restarted process reopens the dead one's port segment, while the
+           surviving peers keep writing into their mapping of the old one (fixed upstream after
+           2.9, Fast-DDS PR 4728). Measured with tests/deployment (kill_compensator: kill -9,
+           supervisor restart): with shared memory the new compensator never received the
+           calibration from the identifier beside it in 2 of 3 runs; with UDPv4 only, 2 of 2
+           runs passed. A supervisor that restarts crashed components needs this; the cost is
+           the UDP figures of tests/bench/PIPELINE.md instead of the SHM ones. -->
+      <transport_descriptor>
+        <transport_id>magtensor_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
     </transport_descriptors>
 
-    <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host),
-         so the processes run on one host or spread over several vehicle computers unchanged.
+    <!-- Every magtensor process. UDPv4 on every interface (no shared memory: see magtensor_udp
+         above), so the processes run on one host or spread over several vehicle computers unchanged.
          The domain id is not part of the profile: each process config sets it. -->
     <participant profile_name="magtensor_participant">
       <rtps>
         <name>magtensor</name>
+        <userTransports>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -90,6 +108,10 @@
           </metatrafficUnicastLocatorList>
         </builtin>
         <participantID>-1</participantID>
+        <userTransports>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -109,6 +131,10 @@
             </clientAnnouncementPeriod>
           </discovery_config>
         </builtin>
+        <userTransports>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
