@@ -60,5 +60,7 @@ install(TARGETS magtensor-acquisition magtensor-compensation magtensor-identific
   magtensor-localisation magtensor-recorder magtensor-monitor magtensor-request magtensor-eval
   magtensor-launch magtensor-echo magtensor-record magtensor-replay
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# magtensor-report is a python3 script configured into the build's bin directory.
+install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/magtensor-report DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY deploy/config deploy/qos deploy/scenarios deploy/hosts deploy/systemd
   DESTINATION ${CMAKE_INSTALL_DATADIR}/magtensor)

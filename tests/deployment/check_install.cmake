@@ -14,6 +14,15 @@ foreach(f bin/magtensor-launch bin/magtensor-compensation bin/magtensor-acquisit
     message(FATAL_ERROR "not installed: ${PREFIX}/${f}")
   endif()
 endforeach()
+# Every user program the build makes is installed (tests, benchmarks, the interop test peer and
+# the integrators' example subscribers stay in the build tree): a program added later without an
+# install rule fails here.
+file(GLOB built RELATIVE ${BUILD}/bin ${BUILD}/bin/magtensor-*)
+foreach(p ${built})
+  if(NOT p MATCHES "^magtensor-(test|bench|example)-|^magtensor-cyclone-peer$" AND NOT EXISTS ${PREFIX}/bin/${p})
+    message(FATAL_ERROR "built but not installed: ${p} (add it to install(TARGETS ...) in CMakeLists.txt)")
+  endif()
+endforeach()
 set(scratch ${PREFIX}/../install-cwd)
 file(MAKE_DIRECTORY ${scratch})
 # The launcher resolves a manifest by name under share/magtensor/hosts and checks it: every
