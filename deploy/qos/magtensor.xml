@@ -30,6 +30,21 @@
         <type>SHM</type>
         <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
       </transport_descriptor>
+      <!-- The deployment profiles' transports (magtensor_participant, _unicast,
+           _discovery_client): what Fast DDS's built-in transports are (UDPv4 on every
+           interface + shared memory between processes of one host), declared here only so
+           that their shared memory gets the same 50 ms healthy check as the loopback one
+           above, for the same reason: a frozen process on a vehicle computer must not hold
+           the other readers of its writers for the default 1 s. -->
+      <transport_descriptor>
+        <transport_id>magtensor_shm</transport_id>
+        <type>SHM</type>
+        <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>magtensor_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>magtensor_loopback_udp</transport_id>
         <type>UDPv4</type>
@@ -51,12 +66,18 @@
       </transport_descriptor>
     </transport_descriptors>
 
-    <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host),
-         so the processes run on one host or spread over several vehicle computers unchanged.
+    <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host,
+         declared above for the 50 ms shared-memory healthy check), so the processes run on
+         one host or spread over several vehicle computers unchanged.
          The domain id is not part of the profile: each process config sets it. -->
     <participant profile_name="magtensor_participant">
       <rtps>
         <name>magtensor</name>
+        <userTransports>
+          <transport_id>magtensor_shm</transport_id>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -90,6 +111,11 @@
           </metatrafficUnicastLocatorList>
         </builtin>
         <participantID>-1</participantID>
+        <userTransports>
+          <transport_id>magtensor_shm</transport_id>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -109,6 +135,11 @@
             </clientAnnouncementPeriod>
           </discovery_config>
         </builtin>
+        <userTransports>
+          <transport_id>magtensor_shm</transport_id>
+          <transport_id>magtensor_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

@@ -222,6 +222,33 @@ TEST_F(QosProfiles, LoopbackParticipantProfileUsesOnlyLoopbackTransports) {
   EXPECT_EQ(shm, 1);
 }
 
+// A frozen reader holds a shared-memory writer for healthy_check_timeout_ms per re-check
+// (deploy/qos/magtensor.xml): every participant profile of the file, the deployment ones too,
+// must use the short explicit check, never the built-in transports (whose SHM has 1 s).
+TEST_F(QosProfiles, EveryParticipantProfileHasTheShortSharedMemoryHealthyCheck) {
+  tinyxml2::XMLDocument doc;
+  const std::string file = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/qos/magtensor.xml";
+  ASSERT_EQ(doc.LoadFile(file.c_str()), tinyxml2::XML_SUCCESS);
+  std::vector<std::string> names;
+  for (auto* e = doc.RootElement()->FirstChildElement("profiles")->FirstChildElement("participant"); e;
+       e = e->NextSiblingElement("participant"))
+    names.push_back(e->Attribute("profile_name"));
+  ASSERT_GE(names.size(), 5u);
+  int with_shm = 0;
+  for (const auto& name : names) {
+    fdds::DomainParticipantQos q;
+    ASSERT_EQ(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(name, q),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) << name;
+    EXPECT_FALSE(q.transport().use_builtin_transports) << name << ": built-in SHM has the 1 s healthy check";
+    for (const auto& t : q.transport().user_transports)
+      if (auto* m = dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get())) {
+        ++with_shm;
+        EXPECT_EQ(m->healthy_check_timeout_ms(), 50u) << name;
+      }
+  }
+  EXPECT_GE(with_shm, 4) << "magtensor_participant, _unicast, _discovery_client, _loopback(_shm) use SHM";
+}
+
 // The requirements on the streams, for every rate the file offers.
 TEST_F(QosProfiles, StreamsAreReliableKeepLastWithDeadlineFromTheRate) {
   int streams = 0;
