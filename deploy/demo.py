@@ -76,7 +76,8 @@ def main():
         bag = start("record", "magtensor-record", "record.xml", "--out", recording,
                     "--topics", "raw_sample,tensor,truth,calibration,target_estimate,status")
         bag.wait_log(r"event=record_started", 20)
-        comp = start("compensation", "magtensor-compensation", "compensation.xml")
+        comp_pace = ("--pace", o.pace)  # fast: bounded waits for the tensor readers (components/README.md)
+        comp = start("compensation", "magtensor-compensation", "compensation.xml", *comp_pace)
         comp.wait_log(r"event=state state=running", 20)
         applied_from = 0
         version = 0
@@ -121,7 +122,7 @@ def main():
             print(f"\n[{time.monotonic() - t0:5.1f} s] localisation run (fresh compensator and localiser, "
                   f"sensor-level identifier): manoeuvre, then the pass")
             check(comp.stop() == 0, "compensation did not stop cleanly")
-            comp = start("compensation-localisation-run", "magtensor-compensation", "compensation.xml")
+            comp = start("compensation-localisation-run", "magtensor-compensation", "compensation.xml", *comp_pace)
             comp.wait_log(r"event=state state=running", 20)
             loc = start("localisation", "magtensor-localisation", "localisation.xml")
             loc.wait_log(r"event=tensor_writer_matched", 30)

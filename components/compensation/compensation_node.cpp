@@ -1,7 +1,9 @@
 #include "compensation_node.hpp"
 
 #include <cmath>
+#include <atomic>
 #include <mutex>
+#include <thread>
 #include <variant>
 
 #include "calibrationPubSubTypes.h"
@@ -10,6 +12,7 @@
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
 #include "magtensor/dds/participant.hpp"
+#include "magtensor/dds/queue.hpp"
 #include "magtensor/dds/shutdown.hpp"
 #include "magtensor/dds/status.hpp"
 #include "sensorPubSubTypes.h"
@@ -29,6 +32,11 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   std::optional<std::string> state_file;
   cli.add("--state-file", "FILE", "keep the calibration in use in FILE and resume with it at start",
           [&](const std::string& v) { state_file = v; });
+  std::optional<std::string> pace, ack_wait;
+  cli.add("--pace", "MODE", "real-time (never waits for a tensor reader) or fast (a replay: bounded waits)",
+          [&](const std::string& v) { pace = v; });
+  cli.add("--ack-wait-ms", "MS", "with --pace fast: longest wait for the tensor readers (default 2000)",
+          [&](const std::string& v) { ack_wait = v; });
   if (!cli.parse(argc, argv)) return std::nullopt;
   dds::XmlConfig xml(cli.config_file, "compensation");
   CompensationConfig c;
@@ -45,6 +53,24 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
     c.full_scale.field_nT = xml.number(f, "field_nT", c.full_scale.field_nT);
     c.full_scale.gradient_nT_per_m = xml.number(f, "gradient_nT_per_m", c.full_scale.gradient_nT_per_m);
     if (!(c.full_scale.field_nT > 0) || !(c.full_scale.gradient_nT_per_m > 0)) xml.fail(f, "full scales must be positive");
+  }
+  if (const auto* f = xml.child(e, "flow", false)) {
+    const std::string p = xml.attr(f, "pace").value_or("real-time");
+    if (p != "real-time" && p != "fast") xml.fail(f, "pace must be real-time or fast, not '" + p + "'");
+    c.fast = p == "fast";
+    c.ack_wait_ms = static_cast<int>(xml.integer(f, "ack_wait_ms", c.ack_wait_ms, 1, 3600000));
+    c.queue_histories = static_cast<int>(xml.integer(f, "queue_histories", c.queue_histories, 1, 1000));
+  }
+  if (pace) {
+    if (*pace != "real-time" && *pace != "fast")
+      throw dds::ConfigError("--pace must be real-time or fast, not '" + *pace + "'");
+    c.fast = *pace == "fast";
+  }
+  if (ack_wait) {
+    const double v = dds::parseNumber(*ack_wait, "--ack-wait-ms");
+    if (v < 1 || v > 3600000 || v != std::floor(v))
+      throw dds::ConfigError("--ack-wait-ms must be an integer in 1..3600000, not '" + *ack_wait + "'");
+    c.ack_wait_ms = static_cast<int>(v);
   }
   if (array_id) {
     const double id = dds::parseNumber(*array_id, "--array-id");
@@ -87,6 +113,9 @@ m::TensorSample toMsg(const TensorResult& r) {
 // and CPU of the hop, magtensor-bench-pipeline), and nothing to overflow but the raw
 // reader's own KEEP_LAST history (its seconds of data, deploy/qos/magtensor.xml). The work
 // per sample is a few microseconds of arithmetic and a write that never waits for a reader.
+// Fast replays only (<flow pace="fast"/>, --pace fast) add a bounded queue and a worker thread
+// that waits, bounded, for the tensor readers (work()): a reader slower than the replay then
+// gets every tensor instead of losing what exceeds its history.
 struct CompensationNode::Impl {
   explicit Impl(CompensationConfig c)
       : config(std::move(c)),
@@ -111,20 +140,47 @@ struct CompensationNode::Impl {
 
   void onRaw(const m::RawArraySample& raw) {
     std::lock_guard<std::mutex> l(mutex);
+    compensate(raw);
+  }
+  // With the mutex held. Returns whether a tensor was written.
+  bool compensate(const m::RawArraySample& raw) {
     counters.received();
     auto out = logic.process(dds::fromMsg(raw));
     if (auto* rej = std::get_if<Rejection>(&out)) {
       counters.rejected(rej->reason);
       dds::warnLog("sample_rejected").kv("reason", rej->reason).kv("detail", rej->message);
-      return;
+      return false;
     }
     if (!tensors.write(toMsg(std::get<TensorResult>(out)))) {
       counters.rejected("write_failed");
       dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
-      return;
+      return false;
     }
     counters.published();  // never waits for a tensor reader: a slow one costs only itself
+    return true;
   }
+
+  // Fast pace only: the worker thread. The wait for the tensor readers happens here, never on
+  // the DDS thread (which must go on taking raw samples and the tensor readers' ACKNACKs) and
+  // outside the mutex (calibrations still apply meanwhile).
+  void work() {
+    const std::chrono::milliseconds ack_wait(config.ack_wait_ms);
+    for (;;) {
+      auto raw = input->popFor(100ms);
+      if (!raw) {
+        if (stop_worker) return;
+        continue;
+      }
+      bool written;
+      {
+        std::lock_guard<std::mutex> l(mutex);
+        written = compensate(*raw);
+      }
+      if (written) tensors.paceToReaders(ack_wait);
+    }
+  }
+  std::unique_ptr<dds::BoundedQueue<m::RawArraySample>> input;  // fast pace only
+  std::atomic<bool> stop_worker{false};
 
   CompensationConfig config;
   Compensator logic;
@@ -186,10 +242,27 @@ int CompensationNode::run() {
   if (!I.config.state_file.empty()) I.restore();  // before any reader: the kept calibration first
   I.calibration_reader = std::make_unique<dds::Subscriber<m::Calibration, m::CalibrationPubSubType>>(
       I.participant, I.config.common.topic("calibration"), [&I](const m::Calibration& c, const auto&) { I.onCalibration(c); });
-  I.raw_reader = std::make_unique<dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType>>(
-      I.participant, I.config.common.topic("raw_sample"), [&I](const m::RawArraySample& s, const auto&) { I.onRaw(s); });
+  std::thread worker;
+  if (I.config.fast) {
+    const auto& raw = I.config.common.topic("raw_sample");
+    const std::size_t capacity =
+        static_cast<std::size_t>(I.config.queue_histories) * I.participant.readerHistoryDepth(raw.profile);
+    I.input = std::make_unique<dds::BoundedQueue<m::RawArraySample>>("compensation_input", capacity,
+                                                                     I.participant.events());
+    dds::infoLog("pace").kv("mode", "fast").kv("queue", capacity).kv("ack_wait_ms", I.config.ack_wait_ms);
+    worker = std::thread([&I] { I.work(); });
+    I.raw_reader = std::make_unique<dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType>>(
+        I.participant, raw, [&I](const m::RawArraySample& s, const auto&) { I.input->push(s); });
+  } else {
+    I.raw_reader = std::make_unique<dds::Subscriber<m::RawArraySample, m::RawArraySamplePubSubType>>(
+        I.participant, I.config.common.topic("raw_sample"), [&I](const m::RawArraySample& s, const auto&) { I.onRaw(s); });
+  }
   while (!dds::Shutdown::waitFor(100ms)) I.status.tick();
   I.raw_reader.reset();
+  if (worker.joinable()) {  // publishes what is queued, then stops
+    I.stop_worker = true;
+    worker.join();
+  }
   I.calibration_reader.reset();
   I.tensors.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();

@@ -14,6 +14,14 @@ struct CompensationConfig {
   CalibrationLimits calibration_limits;  // what a received calibration is checked against
   FullScale full_scale;                  // readings/outputs beyond it are refused
   std::string state_file;  // calibration in use kept here (<state file=""/>, --state-file); "" = off
+  // <flow pace="real-time|fast" ack_wait_ms="2000" queue_histories="10"/>, --pace, --ack-wait-ms.
+  // real-time (default): samples are compensated on the DDS thread, nothing ever waits for a
+  // tensor reader. fast (replays as fast as acknowledged): samples go through a queue of
+  // queue_histories raw-reader histories to a worker thread that waits for the tensor readers'
+  // acknowledgments every half tensor history, at most ack_wait_ms (Publisher::paceToReaders).
+  bool fast = false;
+  int ack_wait_ms = 2000;
+  int queue_histories = 10;
 };
 
 std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, char** argv);

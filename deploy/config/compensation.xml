@@ -11,5 +11,9 @@
     <!-- Nominal sensor positions from a scenario file, or four
          <sensor index="1..4" x="" y="" z=""/> children (m, body frame). -->
     <array id="1" scenario="../scenarios/paper.xml"/>
+    <!-- pace: real-time (never waits for a tensor reader) or fast (a replay as fast as
+         acknowledged: bounded waits, at most ack_wait_ms, through a queue of queue_histories
+         raw-reader histories; components/README.md, "Pace and flow"). The pace option overrides it. -->
+    <flow pace="real-time" ack_wait_ms="2000" queue_histories="10"/>
   </compensation>
 </magtensor_component>

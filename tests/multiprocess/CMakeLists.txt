@@ -16,6 +16,7 @@ set(mp_cases
   requests_drive_segments 116
   real_time_pacing 117
   frozen_tensor_reader 181
+  fast_replay_slow_tensor_reader 184
   incompatible_foreign_writer 182
   deadline_when_paused 183
   vehicle_eddy_offline_equality 187)

@@ -297,7 +297,23 @@ def case_cli_and_config_errors(s):
     check(p.wait_exit(20) == 2, "a profile for another rate was not refused")
     p.wait_log(r"topic 'magtensor/raw_array_sample': QoS profile of a 10\.0+ Hz source needs a deadline "
                r"in \(0\.10+, 0\.30+\] s, the profile gives 0\.0250+ s", 5)
-    print("--help of every tool, config, method and QoS-rate errors named")
+    # The compensator's flow element: a bad pace is refused naming file, line and element.
+    flow = os.path.join(s.work, "compensation-bad-flow.xml")
+    with open(os.path.join(s.cfg, "compensation.xml")) as f:
+        text = f.read()
+    text = text.replace('qos_file="../qos/magtensor.xml"', f'qos_file="{s.src}/deploy/qos/magtensor.xml"')
+    text = text.replace('scenario="../scenarios/paper.xml"', f'scenario="{s.scenario}"')
+    check('<flow pace="real-time"' in text, "compensation.xml no longer has its flow element")
+    text = text.replace('<flow pace="real-time"', '<flow pace="sometimes"')
+    with open(flow, "w") as f:
+        f.write(text)
+    p = Proc("bad-flow", [os.path.join(s.bin, "magtensor-compensation"), "--config", flow, "--domain", s.domain],
+             s.work)
+    s.procs.append(p)
+    check(p.wait_exit(20) == 2, "a bad compensation pace was not refused with exit code 2")
+    p.wait_log(re.escape(flow) + r":\d+: /magtensor_component/compensation/flow: pace must be real-time or fast, "
+               r"not 'sometimes'", 5)
+    print("--help of every tool, config, method, QoS-rate and flow errors named")
 
 
 def case_liveliness_of_a_killed_component(s):
@@ -489,6 +505,66 @@ def case_frozen_tensor_reader(s):
           f"reported {missing} missing tensors after SIGCONT; acquisition ran {elapsed:.1f} s")
 
 
+def case_fast_replay_slow_tensor_reader(s):
+    """Issue 8: in a fast replay a tensor reader that is alive but slow (stopped 0.3 s of every
+    0.4 s) gets every tensor from a compensator run with --pace fast (bounded waits for its
+    acknowledgments, on the compensator's worker thread); a compensator in real time (the
+    default) never waits for a tensor reader, even one frozen throughout the replay."""
+    import threading
+    comp = s.start("compensation-fast", "magtensor-compensation", "compensation.xml", "--pace", "fast",
+                   "--ack-wait-ms", "10000")
+    comp.wait_log(r"event=pace mode=fast queue=1000 ", 20)  # 10 histories of sensor_10hz
+    slow = s.recorder("recorder-slow", "--timeout-ms", "120000")
+    slow.wait_log(r"event=tensor_writer_matched", 20)
+    done = threading.Event()
+
+    def stop_and_go():
+        while not done.is_set():
+            os.kill(slow.p.pid, signal.SIGSTOP)
+            done.wait(0.3)
+            os.kill(slow.p.pid, signal.SIGCONT)
+            done.wait(0.1)
+
+    t = threading.Thread(target=stop_and_go, daemon=True)
+    t.start()
+    try:
+        acq = s.acquisition("acquisition-fast", "--wait-readers", "1", "--truth", "false")
+        expect_clean_exit(acq, acq.wait_exit(120))
+        expect_clean_exit(slow, slow.wait_exit(120))
+    finally:
+        done.set()
+        t.join(5)
+        if slow.p.poll() is None:
+            os.kill(slow.p.pid, signal.SIGCONT)
+    j = slow.json()
+    check(j["met"] and j["missing"] == 0 and j["gaps"] == 0, f"the slow reader lost tensors in a fast replay: {j}")
+    expect_clean_exit(comp, comp.stop())
+    m, _ = comp.wait_log(r"event=compensation_stopped received=(\d+) published=(\d+)", 5)
+    check(m.group(2) == "650", f"fast compensator published {m.group(2)} of 650")
+
+    # Real time: the reader frozen for the whole replay; the compensator goes on without it.
+    rt = s.start("compensation-rt", "magtensor-compensation", "compensation.xml")
+    rt.wait_log(r"event=state state=running", 20)
+    frozen = s.recorder("recorder-frozen", "--timeout-ms", "120000")
+    frozen.wait_log(r"event=tensor_writer_matched", 20)
+    os.kill(frozen.p.pid, signal.SIGSTOP)
+    try:
+        acq = s.acquisition("acquisition-rt", "--wait-readers", "1", "--truth", "false")
+        expect_clean_exit(acq, acq.wait_exit(120))
+        # Every raw sample was acknowledged by the compensator (the acquisition waited for
+        # that), so all 650 were compensated and written, with the reader still frozen.
+        expect_clean_exit(rt, rt.stop())
+    finally:
+        os.kill(frozen.p.pid, signal.SIGCONT)
+    m, _ = rt.wait_log(r"event=compensation_stopped received=(\d+) published=(\d+)", 5)
+    check(m.group(2) == "650", f"real-time compensator published {m.group(2)} of 650 with a frozen reader")
+    waited = [l for l in rt.lines if "event=ack_timeout" in l or "event=pace " in l]
+    check(not waited, f"the real-time compensator waited for a tensor reader: {waited[:2]}")
+    frozen.stop()
+    print(f"fast replay: slow reader {j['distinct_sequences']}/650, no gap; "
+          f"real time: 650 published while the only tensor reader was frozen, no wait")
+
+
 def case_incompatible_foreign_writer(s):
     """A foreign writer offering no deadline on the raw-sample topic is refused by the
     compensator, which logs the policy and the remote writer and counts it in its status."""
@@ -542,6 +618,7 @@ def case_deadline_when_paused(s):
 
 CASES = {
     "frozen_tensor_reader": case_frozen_tensor_reader,
+    "fast_replay_slow_tensor_reader": case_fast_replay_slow_tensor_reader,
     "incompatible_foreign_writer": case_incompatible_foreign_writer,
     "deadline_when_paused": case_deadline_when_paused,
     "real_time_pacing": case_real_time_pacing,

@@ -149,7 +149,9 @@ def case_echo(s):
 
 def case_record_replay(s):
     rec_dir = os.path.join(s.o.work, "recording")
-    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    # --pace fast: a fast replay, so the compensator waits (bounded) for the tensor recorder
+    # instead of overrunning its history when the machine is loaded.
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", "--pace", "fast")
     comp.wait_log(r"event=state state=running", 30)
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
                   "--topics", "raw_sample,navigation,tensor", "--until", "tensor=650", "--timeout-ms", "120000")
@@ -178,7 +180,8 @@ def case_record_replay(s):
 
     # Replay 1: as fast as acknowledged into a fresh compensator.
     def replay(name, *opts, recording=rec_dir, expect_rc=0, expect_tensors=650, tty=False):
-        comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml")
+        pace = ("--pace", "fast") if "0" == dict(zip(opts[::2], opts[1::2])).get("--rate") else ()
+        comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml", *pace)
         comp.wait_log(r"event=state state=running", 30)
         out = os.path.join(s.o.work, name)
         r = s.start(f"record-{name}", "magtensor-record", "record.xml", "--out", out, "--topics", "tensor",
