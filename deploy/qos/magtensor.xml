@@ -35,7 +35,9 @@
            interface + shared memory between processes of one host), declared here only so
            that their shared memory gets the same 50 ms healthy check as the loopback one
            above, for the same reason: a frozen process on a vehicle computer must not hold
-           the other readers of its writers for the default 1 s. -->
+           the other readers of its writers for the default 1 s. Its price: the listeners
+           wake every ~17 ms to prove they are alive (an idle magtensor-compensation measured
+           17 ms of CPU per 10 s with it, 5 ms with the built-in transports: 0.2 % of a core). -->
       <transport_descriptor>
         <transport_id>magtensor_shm</transport_id>
         <type>SHM</type>
