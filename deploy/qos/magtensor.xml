@@ -272,7 +272,7 @@
       </times>
     </data_writer>
 
-    <!-- Raw array samples, navigation and truth at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. Its price at this rate: Fast DDS 2.9 restarts the deadline timer of every writer and reader on each sample, one wake-up of the participant's event thread per sample per endpoint (about a fifth of a relay's CPU per sample here, tests/bench/PIPELINE.md); kept, because a stalled 1 kHz stream must be reported like the slower ones. -->
+    <!-- Raw array samples, navigation and truth at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. Its price at this rate: Fast DDS 2.9 restarts the deadline timer of every writer and reader on each sample, about one wake-up of the participant's event thread per sample per endpoint (the benchmark's bare relay at 1 kHz over shared memory, without the deadline: 5624 instead of 8520 event-thread wake-ups for 3000 samples, 15 to 25 % less CPU; measured for issue 8 on a shared 2-core VM); kept, because a stalled 1 kHz stream must be reported like the slower ones. -->
     <data_writer profile_name="sensor_1khz">
       <topic>
         <historyQos>
