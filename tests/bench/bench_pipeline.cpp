@@ -186,7 +186,7 @@ int roleRelay(const std::string& qos, int domain, const std::string& pp, double 
 
 // Probe: takes tensors, records latency per sequence; prints one JSON line at SIGTERM.
 struct Probe : fdds::DataReaderListener {
-  explicit Probe(long n) : latency(static_cast<std::size_t>(n), -1) {}
+  explicit Probe(long n) : latency(static_cast<std::size_t>(n), -1), leg1(static_cast<std::size_t>(n), -1) {}
   void on_data_available(fdds::DataReader* r) override {
     magtensor::msg::TensorSample t;
     fdds::SampleInfo info;
@@ -196,7 +196,10 @@ struct Probe : fdds::DataReaderListener {
       std::lock_guard<std::mutex> l(m);
       ++received;
       const auto seq = t.sequence_number();
-      if (seq < latency.size() && latency[seq] < 0) latency[seq] = now - t.source_timestamp_ns();
+      if (seq < latency.size() && latency[seq] < 0) {
+        latency[seq] = now - t.source_timestamp_ns();
+        leg1[seq] = t.compensation_timestamp_ns() - t.source_timestamp_ns();
+      }
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
@@ -204,6 +207,7 @@ struct Probe : fdds::DataReaderListener {
   }
   std::mutex m;
   std::vector<std::int64_t> latency;
+  std::vector<std::int64_t> leg1;  // source stamp -> the relay's / compensator's write stamp
   long received = 0;
 };
 
@@ -217,13 +221,16 @@ int roleProbe(const std::string& qos, int domain, const std::string& pp, double 
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   r->set_listener(nullptr);
   std::lock_guard<std::mutex> l(probe.m);
-  std::vector<std::int64_t> got;
-  for (auto v : probe.latency)
-    if (v >= 0) got.push_back(v);
+  std::vector<std::int64_t> got, first;
+  for (std::size_t i = 0; i < probe.latency.size(); ++i)
+    if (probe.latency[i] >= 0) got.push_back(probe.latency[i]), first.push_back(probe.leg1[i]);
   std::sort(got.begin(), got.end());
+  std::sort(first.begin(), first.end());
+  const double first_median = first.empty() ? 0.0 : first[first.size() / 2] / 1e3;
   auto q = [&](double p) { return got.empty() ? 0.0 : got[std::min(got.size() - 1, static_cast<std::size_t>(p * got.size()))] / 1e3; };
   json j{{"received", probe.received}, {"distinct", got.size()}, {"latency_median_us", q(0.5)},
-         {"latency_p99_us", q(0.99)}, {"latency_max_us", got.empty() ? 0.0 : got.back() / 1e3}};
+         {"latency_p99_us", q(0.99)}, {"latency_max_us", got.empty() ? 0.0 : got.back() / 1e3},
+         {"to_middle_write_median_us", first_median}};
   std::cout << j.dump() << std::endl;
   return 0;
 }
@@ -342,7 +349,7 @@ struct Options {
   double seconds = 3.0;
   int domain = 210;
   std::vector<std::string> transports{"shm", "udp"};
-  std::vector<double> max_rates{2000, 5000, 10000, 20000};
+  std::vector<double> max_rates{2000, 5000, 10000, 15000, 20000};
 };
 
 std::string participantProfile(const std::string& transport) {
@@ -432,6 +439,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   }
   const double send_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // drain: repairs, queues
+  const double window_s = std::chrono::duration<double>(Clock::now() - t0).count();  // of the CPU times
   const double cpu_src = cpuSeconds(source->pid) - cpu0_src, cpu_mid = cpuSeconds(middle->pid) - cpu0_mid;
   const long rss_src = peakRssKiB(source->pid), rss_mid = peakRssKiB(middle->pid), rss_probe = peakRssKiB(cs[0].pid);
   stopAll(cs);
@@ -445,6 +453,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   }
   const long distinct = probe["distinct"];
   res["sent_in_s"] = send_s;
+  res["cpu_window_s"] = window_s;
   res["achieved_rate_hz"] = n / send_s;
   res["received"] = distinct;
   res["lost"] = n - distinct;
@@ -452,12 +461,13 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   res["latency_median_us"] = probe["latency_median_us"];
   res["latency_p99_us"] = probe["latency_p99_us"];
   res["latency_max_us"] = probe["latency_max_us"];
+  res["to_middle_write_median_us"] = probe["to_middle_write_median_us"];
   const std::string src_name = path == "bare" ? "writer" : "acquisition";
   const std::string mid_name = path == "bare" ? "relay" : "compensation";
   res["processes"] = {
-      {src_name, {{"cpu_us_per_sample", 1e6 * cpu_src / n}, {"cpu_percent_of_core", 100 * cpu_src / send_s},
+      {src_name, {{"cpu_us_per_sample", 1e6 * cpu_src / n}, {"cpu_percent_of_core", 100 * cpu_src / window_s},
                   {"peak_rss_kib", rss_src}}},
-      {mid_name, {{"cpu_us_per_sample", 1e6 * cpu_mid / n}, {"cpu_percent_of_core", 100 * cpu_mid / send_s},
+      {mid_name, {{"cpu_us_per_sample", 1e6 * cpu_mid / n}, {"cpu_percent_of_core", 100 * cpu_mid / window_s},
                   {"peak_rss_kib", rss_mid}}},
       {"probe", {{"peak_rss_kib", rss_probe}}}};
   return res;
@@ -503,12 +513,15 @@ void writeMarkdown(const std::string& path, const json& all) {
        "suite = text lines on a pipe -> magtensor-acquisition -> magtensor-compensation -> probe. Same types, "
        "same QoS profiles (`*_10hz`, `*_100hz`, `*_1khz` by rate). Latency = probe's reception wall clock - "
        "the sample's wall-clock timestamp set when the bare writer / the feeder hands it over (one host, one "
-       "clock), in µs. CPU = CPU time of the process (all threads) from the first sample to 1 s after the last, "
-       "per sample. ratio = suite / bare.\n\n";
+       "clock), in µs; \"to middle write\" = the same up to the relay's / compensator's write stamp "
+       "(TensorSample.compensation_timestamp_ns): the part of the path before the middle process publishes. "
+       "CPU = CPU time of the process (all threads) from the first sample to 1 s after the last, per sample; "
+       "% of a core = that CPU time over the same window. ratio = suite / bare.\n\n";
   f << "| transport | rate (Hz) | lost bare / suite | median µs bare / suite (ratio) | p99 µs bare / suite (ratio) "
-       "| max µs bare / suite | CPU µs/sample writer / acquisition | CPU µs/sample relay / compensation "
-       "| compensation % of a core | peak RSS MiB writer, relay / acquisition, compensation |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|\n";
+       "| max µs bare / suite | median µs to middle write bare / suite | CPU µs/sample writer / acquisition "
+       "| CPU µs/sample relay / compensation | compensation % of a core "
+       "| peak RSS MiB writer, relay / acquisition, compensation |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : all["runs"]) {
     const json& b = r["bare"];
     const json& s = r["suite"];
@@ -523,7 +536,8 @@ void writeMarkdown(const std::string& path, const json& all) {
       << num(s, "lost") << " | " << num(b, "latency_median_us") << " / " << num(s, "latency_median_us") << " ("
       << rat(s, b, "latency_median_us") << ") | " << num(b, "latency_p99_us") << " / " << num(s, "latency_p99_us")
       << " (" << rat(s, b, "latency_p99_us") << ") | " << num(b, "latency_max_us") << " / "
-      << num(s, "latency_max_us") << " | " << proc(b, "writer", "cpu_us_per_sample", 1) << " / "
+      << num(s, "latency_max_us") << " | " << num(b, "to_middle_write_median_us") << " / "
+      << num(s, "to_middle_write_median_us") << " | " << proc(b, "writer", "cpu_us_per_sample", 1) << " / "
       << proc(s, "acquisition", "cpu_us_per_sample", 1) << " | " << proc(b, "relay", "cpu_us_per_sample", 1) << " / "
       << proc(s, "compensation", "cpu_us_per_sample", 1) << " | "
       << proc(s, "compensation", "cpu_percent_of_core", 1) << " | " << rss(b, "writer", "relay") << " / "
