@@ -24,28 +24,12 @@
            SIGSTOPped reader stalled every other reader of the same writer for 1 s, several
            times (tests/multiprocess: frozen_tensor_reader); 50 ms keeps that under one
            sample period at 10 Hz. Listeners wake every third of it (~17 ms) to prove they
-           are alive. -->
+           are alive: an idle magtensor-compensation used 17 ms of CPU per 10 s with it, 5 ms
+           with Fast DDS's built-in transports (0.2 % of a core; issue 8 notes). -->
       <transport_descriptor>
         <transport_id>magtensor_loopback_shm</transport_id>
         <type>SHM</type>
         <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
-      </transport_descriptor>
-      <!-- The deployment profiles' transports (magtensor_participant, _unicast,
-           _discovery_client): what Fast DDS's built-in transports are (UDPv4 on every
-           interface + shared memory between processes of one host), declared here only so
-           that their shared memory gets the same 50 ms healthy check as the loopback one
-           above, for the same reason: a frozen process on a vehicle computer must not hold
-           the other readers of its writers for the default 1 s. Its price: the listeners
-           wake every ~17 ms to prove they are alive (an idle magtensor-compensation measured
-           17 ms of CPU per 10 s with it, 5 ms with the built-in transports: 0.2 % of a core). -->
-      <transport_descriptor>
-        <transport_id>magtensor_shm</transport_id>
-        <type>SHM</type>
-        <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
-      </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>magtensor_udp</transport_id>
-        <type>UDPv4</type>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>magtensor_loopback_udp</transport_id>
@@ -66,17 +50,29 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- Vehicle deployment (the three magtensor_participant profiles below): UDPv4 on every
+           interface and NO shared memory, also between processes on the same computer. Fast DDS
+           2.9.1's shared-memory transport leaves a crash-restarted process deaf to the peers of
+           its own host: the restarted process reopens the dead one's port segment, while the
+           surviving peers keep writing into their mapping of the old one (fixed upstream after
+           2.9, Fast-DDS PR 4728). Measured with tests/deployment (kill_compensator: kill -9,
+           supervisor restart): with shared memory the new compensator never received the
+           calibration from the identifier beside it in 2 of 3 runs; with UDPv4 only, 2 of 2
+           runs passed. A supervisor that restarts crashed components needs this; the cost is
+           the UDP figures of tests/bench/PIPELINE.md instead of the SHM ones. -->
+      <transport_descriptor>
+        <transport_id>magtensor_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
     </transport_descriptors>
 
-    <!-- Every magtensor process. Default transports (UDPv4 + shared memory on the same host,
-         declared above for the 50 ms shared-memory healthy check), so the processes run on
-         one host or spread over several vehicle computers unchanged.
+    <!-- Every magtensor process. UDPv4 on every interface (no shared memory: see magtensor_udp
+         above), so the processes run on one host or spread over several vehicle computers unchanged.
          The domain id is not part of the profile: each process config sets it. -->
     <participant profile_name="magtensor_participant">
       <rtps>
         <name>magtensor</name>
         <userTransports>
-          <transport_id>magtensor_shm</transport_id>
           <transport_id>magtensor_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
@@ -114,7 +110,6 @@
         </builtin>
         <participantID>-1</participantID>
         <userTransports>
-          <transport_id>magtensor_shm</transport_id>
           <transport_id>magtensor_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
@@ -138,7 +133,6 @@
           </discovery_config>
         </builtin>
         <userTransports>
-          <transport_id>magtensor_shm</transport_id>
           <transport_id>magtensor_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -223,8 +223,9 @@ TEST_F(QosProfiles, LoopbackParticipantProfileUsesOnlyLoopbackTransports) {
 }
 
 // A frozen reader holds a shared-memory writer for healthy_check_timeout_ms per re-check
-// (deploy/qos/magtensor.xml): every participant profile of the file, the deployment ones too,
-// must use the short explicit check, never the built-in transports (whose SHM has 1 s).
+// (deploy/qos/magtensor.xml): every participant profile of the file that uses shared memory
+// must use the short explicit check, and none the built-in transports (whose SHM has 1 s).
+// (The deployment profiles use UDPv4 only; the loopback ones shared memory.)
 TEST_F(QosProfiles, EveryParticipantProfileHasTheShortSharedMemoryHealthyCheck) {
   tinyxml2::XMLDocument doc;
   const std::string file = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/qos/magtensor.xml";
@@ -246,7 +247,7 @@ TEST_F(QosProfiles, EveryParticipantProfileHasTheShortSharedMemoryHealthyCheck) 
         EXPECT_EQ(m->healthy_check_timeout_ms(), 50u) << name;
       }
   }
-  EXPECT_GE(with_shm, 4) << "magtensor_participant, _unicast, _discovery_client, _loopback(_shm) use SHM";
+  EXPECT_GE(with_shm, 2) << "magtensor_participant_loopback and _loopback_shm use SHM";
 }
 
 // The requirements on the streams, for every rate the file offers.
