@@ -516,6 +516,8 @@ def case_fast_replay_slow_tensor_reader(s):
     comp.wait_log(r"event=pace mode=fast queue=1000 ", 20)  # 10 histories of sensor_10hz
     slow = s.recorder("recorder-slow", "--timeout-ms", "120000")
     slow.wait_log(r"event=tensor_writer_matched", 20)
+    # and the writer's side of that match (a VOLATILE writer sends nothing to an unmatched reader)
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 20)
     done = threading.Event()
 
     def stop_and_go():
@@ -547,6 +549,7 @@ def case_fast_replay_slow_tensor_reader(s):
     rt.wait_log(r"event=state state=running", 20)
     frozen = s.recorder("recorder-frozen", "--timeout-ms", "120000")
     frozen.wait_log(r"event=tensor_writer_matched", 20)
+    rt.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 20)
     os.kill(frozen.p.pid, signal.SIGSTOP)
     try:
         acq = s.acquisition("acquisition-rt", "--wait-readers", "1", "--truth", "false")

@@ -156,6 +156,7 @@ def case_record_replay(s):
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
                   "--topics", "raw_sample,navigation,tensor", "--until", "tensor=650", "--timeout-ms", "120000")
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--truth", "false",
                   "--wait-readers", "2")  # compensation + record
     ok(acq, acq.wait_exit(120))
@@ -187,6 +188,9 @@ def case_record_replay(s):
         r = s.start(f"record-{name}", "magtensor-record", "record.xml", "--out", out, "--topics", "tensor",
                     "--until", f"tensor={expect_tensors}", "--timeout-ms", "120000")
         r.wait_log(r"event=matched topic=tensor writers=1", 30)
+        # The compensator's own view too: a reader can see the writer before the writer sees
+        # it, and what the writer sends before that is never delivered (VOLATILE).
+        comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 30)
         t0 = time.monotonic()
         args = [os.path.join(s.o.bin, "magtensor-replay"), recording, "--config", os.path.join(s.cfg, "replay.xml"),
                 "--domain", str(s.o.domain), "--participant-profile", "magtensor_participant_loopback",

@@ -136,9 +136,18 @@ EndpointEvents::EndpointEvents(Participant& p, std::string topic, bool writer)
 
 void EndpointEvents::matched(const fdds::InstanceHandle_t& remote, int change) {
   const rtps::GUID_t g = rtps::iHandle2GUID(remote);
-  std::lock_guard<std::mutex> l(mutex_);
-  if (change > 0) matched_.insert(g);
-  if (change < 0) matched_.erase(g);
+  std::size_t n;
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    if (change > 0) matched_.insert(g);
+    if (change < 0) matched_.erase(g);
+    n = matched_.size();
+  }
+  // This side's view of the match: a reader may see a writer before the writer sees it (and a
+  // VOLATILE writer delivers nothing to a reader it has not matched yet).
+  if (change != 0)
+    infoLog(change > 0 ? "endpoint_matched" : "endpoint_unmatched").kv("topic", topic_).kv("side", writer_ ? "writer" : "reader")
+        .kv(writer_ ? "readers" : "writers", n).kv("remote", participant_.describeRemote(g));
 }
 
 int EndpointEvents::matchedCount() const {
