@@ -2,10 +2,17 @@
 """Multi-process test of magtensor-localisation (issue 5) on loopback, run by ctest.
 
 Starts the real processes in their own DDS domain: localisation, compensation, identification
-(sensor-level method) and acquisition (reference scenario, as fast as possible: manoeuvre
-first, then the pass). Waits on log conditions with timeouts, never on sleeps; always stops
-and reaps the children and fails on Fast DDS shared-memory files left behind (helpers of
+(sensor-level method) and acquisition (reference scenario: manoeuvre first, then the pass).
+Waits on log conditions with timeouts, never on sleeps; always stops and reaps the children
+and fails on Fast DDS shared-memory files left behind (helpers of
 components/tools/magtensor_launch.py, shared with tests/multiprocess).
+
+The scenario is first recorded to a CSV (acquisition --record, before any reader exists), then
+fed to the acquisition through a FIFO (stream source, fast pace): the manoeuvre and the first
+pass sample (which ends the manoeuvre segment), then — only once the compensator and the
+localiser have applied the identifier's calibration — the rest of the pass. A fast replay of
+the scenario raced the identification under load (the calibration arrived after the last
+tensor: no estimates at all); the FIFO makes the order a condition, not a timing.
 
 Checks: the calibration reaches the localiser, which re-estimates the background from the
 manoeuvre's tensors it received before any calibration existed; target estimates are published
@@ -15,10 +22,13 @@ at the configured rate (1 s of source time); the refined estimates within 60 m o
 usage: mp_localisation.py --bin DIR --source DIR --domain N --work DIR
 """
 import argparse
+import errno
+import fcntl
 import os
 import re
 import statistics
 import sys
+import time
 import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -36,6 +46,23 @@ def scenario_dipole(path):
     return pos, mom
 
 
+def open_fifo(path, proc, timeout=30):
+    """Opens the FIFO for writing once `proc` opened it for reading (else fails, naming it)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+            # Blocking from now on: a full pipe waits for the acquisition to read.
+            fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) & ~os.O_NONBLOCK)
+            return os.fdopen(fd, "w")
+        except OSError as e:
+            if e.errno != errno.ENXIO:  # ENXIO: no reader yet
+                raise
+        check(proc.p.poll() is None, f"{proc.name} exited ({proc.p.returncode}) before opening {path}; log: {proc.log_path}")
+        check(time.monotonic() < deadline, f"{proc.name} did not open {path} within {timeout} s; log: {proc.log_path}")
+        time.sleep(0.05)  # polls for the reader's open(2); the deadline above bounds it
+
+
 def run(opts, procs):
     cfg = os.path.join(opts.source, "deploy", "config")
     scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
@@ -46,16 +73,41 @@ def run(opts, procs):
         procs.append(p)
         return p
 
+    # The scenario as CSV lines (no reader exists yet: nothing is received by anyone).
+    csv_path = os.path.join(opts.work, "paper.csv")
+    rec = start("record", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--record", csv_path)
+    check(rec.wait_exit(120) == 0, f"recording the scenario failed; log: {rec.log_path}")
+    with open(csv_path) as f:
+        rows = [l for l in f if l.strip() and not l.startswith(("#", "array_id", "phase"))]
+    phases = [r.split(",")[3] for r in rows]
+    first_pass = next((i for i, ph in enumerate(phases) if ph != "calibration_manoeuvre"), None)
+    check(first_pass is not None and first_pass >= 100, f"{csv_path}: no manoeuvre followed by a pass")
+
     loc = start("localisation", "magtensor-localisation", "localisation.xml")
     comp = start("compensation", "magtensor-compensation", "compensation.xml")
     ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
     loc.wait_log(r"event=tensor_writer_matched count=1", 30)
     ident.wait_log(r"event=identifier_ready", 30)
-    acq = start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
-                "--wait-readers", "2")
+    fifo = os.path.join(opts.work, "samples.fifo")
+    if os.path.exists(fifo):
+        os.unlink(fifo)
+    os.mkfifo(fifo)
+    acq = start("acquisition", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
+                "--stream", fifo, "--pace", "fast", "--wait-readers", "2", "--exit-at-end", "true")
+    feed = open_fifo(fifo, acq)
+    try:
+        # Nothing is written before the localiser's navigation reader matched (the stream is
+        # published as it is read), so it receives every sample.
+        loc.wait_log(r"event=navigation_writer_matched count=1", 30)
+        feed.writelines(rows[:first_pass + 1])
+        feed.flush()
+        comp.wait_log(r"event=calibration_applied", 60)
+        m, _ = loc.wait_log(r"event=calibration_applied version=(\d+) method=(\S+) history=(\d+) quiet_samples=(\d+)", 60)
+        feed.writelines(rows[first_pass + 1:])
+    finally:
+        feed.close()
     check(acq.wait_exit(120) == 0, f"acquisition failed; log: {acq.log_path}")
 
-    m, _ = loc.wait_log(r"event=calibration_applied version=(\d+) method=(\S+) history=(\d+) quiet_samples=(\d+)", 60)
     check(m.group(2) == "sensor-level", f"localiser applied {m.group(0)}")
     check(int(m.group(4)) >= 100, f"too few quiet manoeuvre samples for the background: {m.group(0)}")
     # The pass ends at sequence 649: wait for an estimate from its last second.
