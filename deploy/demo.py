@@ -74,7 +74,7 @@ def main():
         # the end (magtensor-report: figures + index.html).
         recording = os.path.join(o.out, "recording")
         bag = start("record", "magtensor-record", "record.xml", "--out", recording,
-                    "--topics", "raw_sample,tensor,truth,calibration,target_estimate,status")
+                    "--topics", "raw_sample,tensor,truth,calibration,target_estimate,target,status")
         bag.wait_log(r"event=record_started", 20)
         comp = start("compensation", "magtensor-compensation", "compensation.xml")
         comp.wait_log(r"event=state state=running", 20)

@@ -9,7 +9,8 @@ namespace magtensor {
 TargetLocaliser::TargetLocaliser(LocalisationSettings settings)
     : settings_(std::move(settings)),
       geometry_(settings_.positions),
-      localiser_(geometry_, settings_.localiser) {}
+      localiser_(geometry_, settings_.localiser),
+      separator_(geometry_, settings_.targets) {}
 
 std::optional<LocalisationRejection> TargetLocaliser::offerCalibration(const Calibration& c,
                                                                        std::uint32_t array_id) {
@@ -135,11 +136,15 @@ void TargetLocaliser::refreshBackground(std::int64_t now_ns) {
   if (bg) {
     background_ = *bg;
     localiser_.setBackground(*bg);
+    // The quiet samples' scatter about the background model is the overlap test's noise (as
+    // the offline evaluation, localisation_metrics.cpp).
+    separator_.setNoise(bg->attitude_model ? bg->attitude_model_rms_nT : bg->spread.mean());
   }
 }
 
 LocalisationStep TargetLocaliser::process(const TensorInput& t, const NavigationInput& n) {
   LocalisationStep step;
+  step.processed = true;
   if (last_processed_ && (t.sequence <= last_processed_->first || t.source_timestamp_ns <= last_processed_->second)) {
     // The source started again: its times no longer follow ours. Forget the publication time
     // (else nothing is due until the new times pass the old ones), the window and the target;
@@ -154,6 +159,7 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
       ++target_id_;
       had_estimate_ = false;
     }
+    if (settings_.target_list) closeTargets(step.targets, separator_.finish());
   }
   last_processed_ = {t.sequence, t.source_timestamp_ns};
   if (const auto raw = rawReadings(t)) {
@@ -179,6 +185,8 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
       quiet_.erase(quiet_.begin(), quiet_.begin() + static_cast<std::ptrdiff_t>(quiet_.size() - settings_.history_samples));
     background_dirty_ = true;
     step.no_estimate = "quiet sample (background)";
+    // The target list measures track over quiet samples too: that is how an anomaly ends.
+    if (settings_.target_list && background_) listSample(step, t, localiser_.process(obs, false));
     return step;
   }
   refreshBackground(t.source_timestamp_ns);
@@ -189,7 +197,8 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
   const bool due = !last_published_ns_ ||
                    static_cast<double>(t.source_timestamp_ns - *last_published_ns_) * 1e-9 >=
                        settings_.publish_period_s;
-  const LocalisationOutput out = localiser_.process(obs, due);
+  const LocalisationOutput out = localiser_.process(obs, due || settings_.target_list);
+  if (settings_.target_list) listSample(step, t, out);
   if (!out.closed_form) {
     window_ids_.clear();
     if (had_estimate_) {
@@ -238,6 +247,98 @@ LocalisationStep TargetLocaliser::process(const TensorInput& t, const Navigation
   last_published_ns_ = t.source_timestamp_ns;
   step.publish = e;
   return step;
+}
+
+void TargetLocaliser::listSample(LocalisationStep& step, const TensorInput& t, const LocalisationOutput& out) {
+  list_calibration_version_ = t.calibration_version;
+  auto closed = separator_.add(t.sequence, out);
+  const auto open = separator_.openAnomaly();
+  if (!closed.empty() || (open_id_ && (!open || open->id != *open_id_)))
+    closeTargets(step.targets, std::move(closed));
+  if (!open || !out.closed_form) return;
+  const bool fresh = !open_id_;
+  if (!fresh && open_written_ns_ &&
+      static_cast<double>(t.source_timestamp_ns - *open_written_ns_) * 1e-9 < settings_.target_open_period_s)
+    return;
+  TargetListEntry e;
+  e.state = TargetListEntry::State::Open;
+  e.array_id = settings_.array_id;
+  e.calibration_version = t.calibration_version;
+  SurveyTarget& g = e.target;
+  g.id = open->id;
+  g.first_index = open->first_index;
+  g.last_index = open->last_index;
+  g.first_timestamp_ns = open->first_timestamp_ns;
+  g.last_timestamp_ns = open->last_timestamp_ns;
+  g.samples = open->samples;
+  if (out.refined && out.refined->quality.usable()) {
+    g.dipole = out.refined->dipole;
+    g.covariance = out.refined->covariance;
+    g.residual_rms_nT = out.refined->residual_rms_nT;
+    g.closest_range_m = out.refined->range_m;
+    g.quality = "open: latest refined estimate";
+  } else {
+    g.dipole = out.closed_form->dipole;
+    g.closest_range_m = out.closed_form->range_m;
+    g.quality = "open: latest closed-form estimate";
+  }
+  open_id_ = open->id;
+  open_written_ns_ = t.source_timestamp_ns;
+  step.targets.push_back(std::move(e));
+}
+
+void TargetLocaliser::closeTargets(std::vector<TargetListEntry>& entries, std::vector<SurveyTarget> closed) {
+  bool open_closed = false;
+  std::vector<std::size_t> fresh;
+  for (auto& c : closed) {
+    open_closed = open_closed || (open_id_ && c.id == *open_id_);
+    list_versions_[c.id] = list_calibration_version_;
+    fresh.push_back(list_.size());
+    list_.push_back(std::move(c));
+  }
+  if (open_id_ && !open_closed) {
+    TargetListEntry w;
+    w.state = TargetListEntry::State::Withdrawn;
+    w.array_id = settings_.array_id;
+    w.target.id = *open_id_;
+    entries.push_back(std::move(w));
+  }
+  open_id_.reset();
+  open_written_ns_.reset();
+  if (fresh.empty()) return;
+  // The new targets and their listed neighbours, refitted jointly (as the offline list is).
+  std::vector<std::size_t> near;
+  for (std::size_t i = 0; i < list_.size(); ++i) {
+    bool close = false;
+    for (const auto f : fresh)
+      close = close || (list_[i].dipole.position - list_[f].dipole.position).norm() <= settings_.joint_radius_m;
+    if (close) near.push_back(i);
+  }
+  // Fields subtracted: every listed target within twice the radius (they reach the refitted ones).
+  std::vector<SurveyTarget> subset, context;
+  for (const auto i : near) subset.push_back(list_[i]);
+  for (const auto& u : list_) {
+    bool close = false;
+    for (const auto f : fresh)
+      close = close || (u.dipole.position - list_[f].dipole.position).norm() <= 2.0 * settings_.joint_radius_m;
+    if (close) context.push_back(u);
+  }
+  subset = separator_.refineJointly(std::move(subset), 2, context);
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    list_[near[k]] = subset[k];
+    TargetListEntry e;
+    e.state = TargetListEntry::State::Closed;
+    e.array_id = settings_.array_id;
+    e.target = subset[k];
+    e.calibration_version = list_versions_[e.target.id];
+    entries.push_back(std::move(e));
+  }
+}
+
+std::vector<TargetListEntry> TargetLocaliser::finishTargets() {
+  std::vector<TargetListEntry> entries;
+  if (settings_.target_list) closeTargets(entries, separator_.finish());
+  return entries;
 }
 
 }  // namespace magtensor

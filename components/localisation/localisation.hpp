@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "magtensor/localisation/localiser.hpp"
+#include "magtensor/localisation/targets.hpp"
 
 namespace magtensor {
 
@@ -34,6 +35,14 @@ struct LocalisationSettings {
   // Unpaired tensors / navigation states kept. Navigation comes straight from the acquisition,
   // tensors through the compensator: at "fast" pace the lag can be hundreds of samples.
   std::size_t max_pending = 4096;
+  // Target list (issue 12, targets.hpp): anomalies separated along the track. Needs a
+  // refinement at every sample (not only when an estimate is due), at most a fraction of a ms.
+  bool target_list = true;
+  TargetSeparationOptions targets;
+  double target_open_period_s = 1.0;  // an open entry is rewritten at most this often (source clock)
+  // On closing, listed targets within this distance of a new one are refitted jointly with
+  // it (each with the others' fields subtracted, TargetSeparator::refineJointly).
+  double joint_radius_m = 500.0;
 };
 
 // What the tensor topic carries, in core types (idl/tensor.idl).
@@ -71,17 +80,29 @@ struct TargetEstimateOutput {
   std::string detail;                           // quality description or refinement refusal
 };
 
+// One write (or withdrawal) of the target list (idl/target.idl Target).
+struct TargetListEntry {
+  enum class State { Open, Closed, Withdrawn };  // Withdrawn: an open entry that gave no target
+  State state = State::Open;
+  std::uint32_t array_id = 0;
+  SurveyTarget target;  // Open: id, sample range, the latest estimate (refined if usable)
+  std::uint64_t calibration_version = 0;
+};
+
 struct LocalisationRejection {
   std::string reason;   // short code for the status counters
   std::string message;  // names the sample and the problem
 };
 
-// Outcome of one input: at most one of these is set.
+// Outcome of one input: at most one of publish / rejected / no_estimate is set; target list
+// entries come beside any of them.
 struct LocalisationStep {
   std::optional<TargetEstimateOutput> publish;
   std::optional<LocalisationRejection> rejected;  // input refused (wrong array, not finite, ...)
   std::optional<std::string> no_estimate;         // sample processed, no estimate (reason)
   std::optional<std::string> source_restarted;    // the source started again (what was reset)
+  std::vector<TargetListEntry> targets;           // target list writes, in order
+  bool processed = false;                         // the input completed a pair, which was processed
 };
 
 class TargetLocaliser {
@@ -93,6 +114,11 @@ class TargetLocaliser {
   std::optional<LocalisationRejection> offerCalibration(const Calibration& c, std::uint32_t array_id);
   LocalisationStep offerTensor(const TensorInput& t);
   LocalisationStep offerNavigation(const NavigationInput& n);
+
+  // End of the stream (shutdown): the open anomaly's targets, closed.
+  std::vector<TargetListEntry> finishTargets();
+  // Every closed target so far, latest values.
+  const std::vector<SurveyTarget>& targetList() const { return list_; }
 
   const std::optional<Calibration>& calibration() const { return calibration_; }
   std::optional<BackgroundEstimate> background() const { return background_; }
@@ -110,6 +136,8 @@ class TargetLocaliser {
   LocalisationStep process(const TensorInput& t, const NavigationInput& n);
   std::optional<SensorVectors> rawReadings(const TensorInput& t) const;
   void refreshBackground(std::int64_t now_ns);
+  void listSample(LocalisationStep& step, const TensorInput& t, const LocalisationOutput& out);
+  void closeTargets(std::vector<TargetListEntry>& entries, std::vector<SurveyTarget> closed);
 
   LocalisationSettings settings_;
   Tetrahedron geometry_;
@@ -129,6 +157,12 @@ class TargetLocaliser {
   // Last tensor processed: a sequence or source time going backwards is a restarted source
   // (acquisition restarted, file replayed), not an old sample.
   std::optional<std::pair<std::uint64_t, std::int64_t>> last_processed_;
+  TargetSeparator separator_;
+  std::vector<SurveyTarget> list_;              // closed targets
+  std::optional<std::uint32_t> open_id_;        // open entry written and not yet closed
+  std::optional<std::int64_t> open_written_ns_;
+  std::uint64_t list_calibration_version_ = 0;
+  std::map<std::uint32_t, std::uint64_t> list_versions_;  // target id -> calibration it was closed under
 };
 
 }  // namespace magtensor

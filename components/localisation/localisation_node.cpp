@@ -91,6 +91,13 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
     lo.refinement.noise_nT = xml.number(r, "noise_nT", lo.refinement.noise_nT);
     lo.refinement.max_range_m = xml.number(r, "max_range_m", lo.refinement.max_range_m);
   }
+  if (const auto* l = xml.child(e, "target_list", false)) {
+    s.target_list = xml.boolean(l, "enabled", s.target_list);
+    s.target_open_period_s = xml.number(l, "open_period_s", s.target_open_period_s);
+    s.joint_radius_m = xml.number(l, "joint_radius_m", s.joint_radius_m);
+    if (!(s.target_open_period_s >= 0.0)) xml.fail(l, "open_period_s must be >= 0 s");
+    if (!(s.joint_radius_m >= 0.0)) xml.fail(l, "joint_radius_m must be >= 0 m");
+  }
   if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
   if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
   if (window) {
@@ -149,6 +156,35 @@ m::TargetEstimate toMsg(const TargetEstimateOutput& e) {
   return t;
 }
 
+m::Target toMsg(const TargetListEntry& e) {
+  const SurveyTarget& g = e.target;
+  m::Target t;
+  t.array_id(e.array_id);
+  t.target_id(g.id);
+  t.state(e.state == TargetListEntry::State::Open ? m::TARGET_OPEN : m::TARGET_CLOSED);
+  t.first_sequence(g.first_index);
+  t.last_sequence(g.last_index);
+  t.first_timestamp_ns(g.first_timestamp_ns);
+  t.last_timestamp_ns(g.last_timestamp_ns);
+  t.update_timestamp_ns(dds::wallClockNs());
+  t.position(dds::toMsg(g.dipole.position));
+  t.moment(dds::toMsg(g.dipole.moment));
+  t.position_covariance(dds::toMsg(Mat3(g.covariance.block<3, 3>(0, 0))));
+  t.moment_covariance(dds::toMsg(Mat3(g.covariance.block<3, 3>(3, 3))));
+  t.closest_range(g.closest_range_m);
+  t.samples(static_cast<std::uint32_t>(g.samples));
+  t.fit_samples(static_cast<std::uint32_t>(g.fit_samples));
+  t.residual_rms(g.residual_rms_nT);
+  t.signal_rms(g.signal_rms_nT);
+  t.noise(g.noise_nT);
+  t.confident(e.state == TargetListEntry::State::Closed && g.confident());
+  t.overlapping(g.overlapping);
+  t.overlap_reasons(g.overlap_reasons);
+  t.quality_detail(g.quality.substr(0, 255));  // string<256>: N-1 characters (TOPICS.md)
+  t.calibration_version(e.calibration_version);
+  return t;
+}
+
 // Status reasons are short codes: the refusal text up to its first ':' or '(', words joined
 // by '_' (e.g. "uncompensated_tensor", "out_of_range", "no_background").
 std::string reasonCode(const std::string& text) {
@@ -174,6 +210,7 @@ struct LocalisationNode::Impl {
         queue("localisation_input", 2 * participant.readerHistoryDepth(config.common.topic("tensor").profile),
               participant.events(), [](const Item& i) { return !std::holds_alternative<m::Calibration>(i); }),
         estimates(participant, config.common.topic("target_estimate")),
+        targets(participant, config.common.topic("target")),
         status(participant, config.common, counters),
         calibration_reader(participant, config.common.topic("calibration"),
                            [this](const m::Calibration& cal, const auto&) { queue.push(Item(cal)); }),
@@ -187,13 +224,41 @@ struct LocalisationNode::Impl {
   dds::BoundedQueue<Item> queue;
   dds::Counters counters;
   dds::Publisher<m::TargetEstimate, m::TargetEstimatePubSubType> estimates;
+  dds::Publisher<m::Target, m::TargetPubSubType> targets;
   dds::StatusReporter status;
   dds::Subscriber<m::Calibration, m::CalibrationPubSubType> calibration_reader;
   dds::Subscriber<m::NavigationState, m::NavigationStatePubSubType> nav_reader;
   dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader;
   std::string last_no_estimate;
 
+  void writeTargets(const std::vector<TargetListEntry>& entries) {
+    for (const auto& e : entries) {
+      const m::Target msg = toMsg(e);
+      const char* state = e.state == TargetListEntry::State::Open ? "open"
+                          : e.state == TargetListEntry::State::Closed ? "closed" : "withdrawn";
+      // A withdrawn open entry (its anomaly gave no target) is disposed: readers see the
+      // instance NOT_ALIVE_DISPOSED, a late joiner does not get it.
+      const bool ok = e.state == TargetListEntry::State::Withdrawn
+                          ? targets.writer()->dispose(const_cast<m::Target*>(&msg), eprosima::fastdds::dds::HANDLE_NIL) ==
+                                eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK
+                          : targets.write(msg);
+      if (!ok) {
+        counters.rejected("target_write_failed");
+        dds::warnLog("target_write_failed").kv("target_id", e.target.id).kv("state", state);
+        continue;
+      }
+      if (e.state == TargetListEntry::State::Open) continue;  // logged when closed, not every update
+      const SurveyTarget& g = e.target;
+      dds::infoLog("target").kv("target_id", g.id).kv("state", state)
+          .kv("x_m", g.dipole.position.x()).kv("y_m", g.dipole.position.y()).kv("z_m", g.dipole.position.z())
+          .kv("moment_Am2", g.dipole.moment.norm()).kv("range_m", g.closest_range_m)
+          .kv("first_sequence", g.first_index).kv("last_sequence", g.last_index)
+          .kv("confident", g.confident()).kv("overlap_reasons", g.overlap_reasons).kv("quality", g.quality);
+    }
+  }
+
   void handle(const LocalisationStep& step) {
+    writeTargets(step.targets);
     if (step.source_restarted) dds::warnLog("source_restarted").kv("detail", *step.source_restarted);
     if (step.rejected) {
       counters.rejected(step.rejected->reason);
@@ -261,13 +326,24 @@ int LocalisationNode::run() {
       continue;
     }
     I.counters.received();
+    LocalisationStep step;
+    std::uint64_t sequence = 0;
     if (auto* t = std::get_if<m::TensorSample>(&*item)) {
-      I.handle(I.logic.offerTensor(fromMsg(*t)));
+      sequence = t->sequence_number();
+      step = I.logic.offerTensor(fromMsg(*t));
     } else {
-      I.handle(I.logic.offerNavigation(fromMsg(std::get<m::NavigationState>(*item))));
+      const auto& n = std::get<m::NavigationState>(*item);
+      sequence = n.sequence_number();
+      step = I.logic.offerNavigation(fromMsg(n));
     }
+    I.handle(step);
+    // Progress for fast replays that pace themselves by it (tests): every 20th sample processed.
+    if (step.processed && sequence % 20 == 0)
+      dds::debugLog("processed").kv("sequence", sequence);
   }
+  I.writeTargets(I.logic.finishTargets());
   I.estimates.waitForAcknowledgments(2000ms);
+  I.targets.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();
   dds::infoLog("localisation_stopped").kv("received", snap.received).kv("published", snap.published)
       .kv("rejected", snap.rejected);

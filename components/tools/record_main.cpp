@@ -30,11 +30,11 @@ int run(int argc_in, char** argv_in) {
                        "usage: magtensor-record --out DIR [--topics ROLE,ROLE,...] [options]\n"
                        "Records topics into DIR/ROLE.jsonl (components/tools/RECORDING.md); replay with\n"
                        "magtensor-replay. Default config: deploy/config/record.xml.");
-  std::string out_dir, topics_text = "tensor,calibration,target_estimate,status";
+  std::string out_dir, topics_text = "tensor,calibration,target_estimate,target,status";
   std::optional<std::string> until;
   std::optional<double> duration_ms, timeout_ms, linger_ms;
   cli.add("--out", "DIR", "recording directory (required)", [&](const std::string& v) { out_dir = v; });
-  cli.add("--topics", "LIST", "roles to record, or 'all' (default tensor,calibration,target_estimate,status)",
+  cli.add("--topics", "LIST", "roles to record, or 'all' (default tensor,calibration,target_estimate,target,status)",
           [&](const std::string& v) { topics_text = v; });
   cli.add("--until", "ROLE=N", "stop once N samples of ROLE are recorded", [&](const std::string& v) { until = v; });
   cli.add("--linger-ms", "T", "with --until: keep recording T ms more", [&](const std::string& v) { linger_ms = dds::parseNumber(v, "--linger-ms"); });

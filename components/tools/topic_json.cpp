@@ -44,6 +44,7 @@ const char* const kPhase[] = {"PHASE_UNSPECIFIED", "PHASE_CALIBRATION_MANOEUVRE"
 const char* const kCalibrationKind[] = {"CALIBRATION_NONE", "CALIBRATION_LINEARISED", "CALIBRATION_SENSOR_LEVEL"};
 const char* const kRequestKind[] = {"REQUEST_START_MANOEUVRE",     "REQUEST_STOP_MANOEUVRE", "REQUEST_START_TARGET_WINDOW",
                                     "REQUEST_STOP_TARGET_WINDOW", "REQUEST_IDENTIFY_NOW",   "REQUEST_RESET"};
+const char* const kTargetState[] = {"TARGET_OPEN", "TARGET_CLOSED"};
 const char* const kState[] = {"STATE_STARTING", "STATE_RUNNING", "STATE_IDLE", "STATE_ERROR", "STATE_STOPPING"};
 }  // namespace
 
@@ -62,6 +63,8 @@ void to_json(json& j, const CalibrationKind& v) { enumTo(j, v, kCalibrationKind)
 void from_json(const json& j, CalibrationKind& v) { enumFrom(j, v, kCalibrationKind, "CalibrationKind"); }
 void to_json(json& j, const RequestKind& v) { enumTo(j, v, kRequestKind); }
 void from_json(const json& j, RequestKind& v) { enumFrom(j, v, kRequestKind, "RequestKind"); }
+void to_json(json& j, const TargetState& v) { enumTo(j, v, kTargetState); }
+void from_json(const json& j, TargetState& v) { enumFrom(j, v, kTargetState, "TargetState"); }
 void to_json(json& j, const ComponentState& v) { enumTo(j, v, kState); }
 void from_json(const json& j, ComponentState& v) { enumFrom(j, v, kState, "ComponentState"); }
 
@@ -110,6 +113,13 @@ void from_json(const json& j, CalibrationRequest& v) { REQ(FROM) }
   X(residual_rms) X(calibration_version)
 void to_json(json& j, const TargetEstimate& v) { EST(TO) }
 void from_json(const json& j, TargetEstimate& v) { EST(FROM) }
+#define TGT(X)                                                                                                   \
+  X(array_id) X(target_id) X(state) X(first_sequence) X(last_sequence) X(first_timestamp_ns) X(last_timestamp_ns) \
+  X(update_timestamp_ns) X(position) X(moment) X(position_covariance) X(moment_covariance) X(closest_range)   \
+  X(samples) X(fit_samples) X(residual_rms) X(signal_rms) X(noise) X(confident) X(overlapping)               \
+  X(overlap_reasons) X(quality_detail) X(calibration_version)
+void to_json(json& j, const Target& v) { TGT(TO) }
+void from_json(const json& j, Target& v) { TGT(FROM) }
 #define REJ(X) X(reason) X(count)
 void to_json(json& j, const RejectCount& v) { REJ(TO) }
 void from_json(const json& j, RejectCount& v) { REJ(FROM) }
@@ -156,6 +166,11 @@ const std::vector<TopicInfo>& topicInfos() {
        {{"first_timestamp_ns", "ns"}, {"last_timestamp_ns", "ns"}, {"estimate_timestamp_ns", "ns since the Unix epoch"},
         {"position", "m (world NED)"}, {"moment", "A*m^2 (world NED)"}, {"position_covariance", "m^2"},
         {"moment_covariance", "(A*m^2)^2"}, {"quality", "0..1"}, {"residual_rms", "nT"}}},
+      {"target", "magtensor::msg::Target",
+       {{"first_timestamp_ns", "ns"}, {"last_timestamp_ns", "ns"}, {"update_timestamp_ns", "ns since the Unix epoch"},
+        {"position", "m (world NED)"}, {"moment", "A*m^2 (world NED)"}, {"position_covariance", "m^2"},
+        {"moment_covariance", "(A*m^2)^2"}, {"closest_range", "m"}, {"residual_rms", "nT"}, {"signal_rms", "nT"},
+        {"noise", "nT"}, {"overlap_reasons", "bits: 1 residual, 2 disagreement, 4 neighbour, 8 unresolved"}}},
       {"status", "magtensor::msg::ComponentStatus", {{"timestamp_ns", "ns since the Unix epoch"}}, false},
   };
   return infos;

@@ -53,6 +53,8 @@ MAGTENSOR_JSON_DECLARE(Calibration)
 MAGTENSOR_JSON_DECLARE(RequestKind)
 MAGTENSOR_JSON_DECLARE(CalibrationRequest)
 MAGTENSOR_JSON_DECLARE(TargetEstimate)
+MAGTENSOR_JSON_DECLARE(TargetState)
+MAGTENSOR_JSON_DECLARE(Target)
 MAGTENSOR_JSON_DECLARE(ComponentState)
 MAGTENSOR_JSON_DECLARE(RejectCount)
 MAGTENSOR_JSON_DECLARE(QosEventCount)
@@ -85,6 +87,7 @@ void withTopicType(const std::string& role, F&& f) {
   else if (role == "calibration") f(m::Calibration{}, m::CalibrationPubSubType{});
   else if (role == "calibration_request") f(m::CalibrationRequest{}, m::CalibrationRequestPubSubType{});
   else if (role == "target_estimate") f(m::TargetEstimate{}, m::TargetEstimatePubSubType{});
+  else if (role == "target") f(m::Target{}, m::TargetPubSubType{});
   else if (role == "status") f(m::ComponentStatus{}, m::ComponentStatusPubSubType{});
   else throw std::invalid_argument("no topic role '" + role + "'");
 }

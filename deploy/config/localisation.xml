@@ -6,6 +6,7 @@
   <topic role="tensor" profile="tensor_10hz"/>
   <topic role="navigation" profile="sensor_10hz"/>
   <topic role="target_estimate" profile="target_estimate"/>
+  <topic role="target" profile="target"/>
   <status period_ms="1000"/>
   <log level="info"/>
   <localisation>
@@ -29,5 +30,10 @@
          from the residuals). -->
     <refinement enabled="true" solver="eigen-lm" window_m="16" min_samples="10" max_samples="64"
                 noise_nT="0.05" max_range_m="150"/>
+    <!-- Target list (topic magtensor/target): anomalies separated along the track into targets
+         (common/localisation/include/magtensor/localisation/targets.hpp); open_period_s: an open
+         entry is rewritten at most this often (source clock); joint_radius_m: listed targets
+         this close to a new one are refitted jointly with it. Refines every sample. -->
+    <target_list enabled="true" open_period_s="1.0" joint_radius_m="500"/>
   </localisation>
 </magtensor_component>

@@ -368,6 +368,41 @@
       </times>
     </data_writer>
 
+    <!-- Target list (issue 12): one instance per target (key array_id + target_id), rewritten
+         while its anomaly is open and when it closes. RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1
+         per instance: a reader joining late receives every listed target's latest state. -->
+    <data_writer profile_name="target">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <!-- Fast DDS allows 10 instances by default: one per target, so room for a long survey's
+             list (4096 targets), one sample each (only the latest state of a target matters). -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <!-- Heartbeat every 0.1 s as for target_estimate: a late joiner has the list at once. -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
     <!-- Component status, one instance per component, published about once a second.
          AUTOMATIC liveliness with a 3 s lease (announced every 1 s): a crashed or hung process
          is reported as not alive by every status reader within 3 s. TRANSIENT_LOCAL +
@@ -593,6 +628,32 @@
           <kind>KEEP_LAST</kind>
           <depth>16</depth>
         </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Target list (issue 12): see the data_writer profile of the same name. -->
+    <data_reader profile_name="target">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <!-- Fast DDS allows 10 instances by default: one per target, so room for a long survey's
+             list (4096 targets), one sample each (only the latest state of a target matters). -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>

@@ -79,7 +79,7 @@ topics_of() {  # topics a role may publish (besides its status)
     acquisition) echo "magtensor/raw_array_sample magtensor/navigation magtensor/truth" ;;
     compensation) echo "magtensor/tensor" ;;
     identifier) echo "magtensor/calibration" ;;
-    localisation) echo "magtensor/target_estimate" ;;
+    localisation) echo "magtensor/target_estimate magtensor/target" ;;
     operator) echo "magtensor/calibration_request" ;;
     observer) echo "" ;;
     *) echo "make-security.sh: unknown role '$1'" >&2; return 1 ;;

@@ -90,6 +90,7 @@ struct Resolved {
   std::string reliability, durability, history_kind, liveliness_kind;
   int depth;
   double deadline_s, lease_s, announce_s;
+  int max_instances = 0, max_samples_per_instance = 0, max_samples = 0;
 };
 
 template <class Qos>
@@ -104,6 +105,9 @@ Resolved resolved(const Qos& q) {
   }
   r.history_kind = q.history().kind == fdds::KEEP_LAST_HISTORY_QOS ? "KEEP_LAST" : "KEEP_ALL";
   r.depth = q.history().depth;
+  r.max_instances = q.resource_limits().max_instances;
+  r.max_samples_per_instance = q.resource_limits().max_samples_per_instance;
+  r.max_samples = q.resource_limits().max_samples;
   r.deadline_s = q.deadline().period == eprosima::fastrtps::c_TimeInfinite ? -1 : seconds(q.deadline().period);
   switch (q.liveliness().kind) {
     case fdds::AUTOMATIC_LIVELINESS_QOS: r.liveliness_kind = "AUTOMATIC"; break;
@@ -269,6 +273,22 @@ TEST_F(QosProfiles, CalibrationIsReliableTransientLocalKeepLastOne) {
     EXPECT_EQ(r.durability, "TRANSIENT_LOCAL");
     EXPECT_EQ(r.history_kind, "KEEP_LAST");
     EXPECT_EQ(r.depth, 1);
+  }
+}
+
+// The target list is one instance per target: Fast DDS's default of 10 instances would refuse
+// the 11th target of a survey (issue 12).
+TEST_F(QosProfiles, TargetListHoldsOneSampleOfEachOfThousandsOfTargets) {
+  for (const char* kind : {"data_writer", "data_reader"}) {
+    SCOPED_TRACE(kind);
+    const Resolved r = find(kind, "target");
+    EXPECT_EQ(r.reliability, "RELIABLE");
+    EXPECT_EQ(r.durability, "TRANSIENT_LOCAL");
+    EXPECT_EQ(r.history_kind, "KEEP_LAST");
+    EXPECT_EQ(r.depth, 1);
+    EXPECT_GE(r.max_instances, 4096);
+    EXPECT_EQ(r.max_samples_per_instance, 1);
+    EXPECT_GE(r.max_samples, r.max_instances * r.max_samples_per_instance);
   }
 }
 

@@ -113,7 +113,7 @@ def main():
                         re.findall(r'\{"([a-z_]+)", \{"([^"]+)", "([^"]+)"\}\}', f.read()))
     if len(defaults) < 8:
         bad.append(f"found only {len(defaults)} topic defaults in config.cpp")
-    topics = dict(re.findall(r"^\| `(magtensor/[a-z_]+)` \| `[A-Za-z]+` \([a-z]+\.idl\) \| `[a-z_]+` \| `([a-z0-9_]+)` \|",
+    topics = dict(re.findall(r"^\| `(magtensor/[a-z_]+)` \| `[A-Za-z]+` \([a-z]+\.idl\) \| `[a-z_]+`(?:, `[a-z_]+`)* \| `([a-z0-9_]+)` \|",
                              text, re.M))
     for role, (name, prof) in defaults.items():
         if topics.get(name) != prof:

@@ -3,7 +3,7 @@
  * foreign DDS implementation can do with the suite everything a Fast DDS one can, using only
  * what idl/TOPICS.md says (topic names, type names, QoS).
  *
- *   sub  DOMAIN DIR TENSORS LINGER_S TIMEOUT_S  readers of tensor, calibration, target_estimate
+ *   sub  DOMAIN DIR TENSORS LINGER_S TIMEOUT_S  readers of tensor, calibration, target_estimate, target
  *        and status; writes DIR/ROLE.jsonl in magtensor-record's format (RECORDING.md) until
  *        TENSORS tensors arrived and LINGER_S more seconds passed (exit 0), or TIMEOUT_S (3)
  *   late DOMAIN TIMEOUT_S COMPONENT   once the participant has discovered COMPONENT (the
@@ -151,6 +151,24 @@ static void write_estimate(FILE* f, const magtensor_msg_TargetEstimate* e) {
   fputs(",\"quality\":", f); jnum(f, e->quality); fputs(",\"residual_rms\":", f); jnum(f, e->residual_rms);
   fprintf(f, ",\"calibration_version\":%" PRIu64 "}", e->calibration_version);
 }
+static void write_target(FILE* f, const magtensor_msg_Target* g) {
+  fprintf(f, "{\"array_id\":%" PRIu32 ",\"target_id\":%" PRIu32 ",\"state\":\"%s\",\"first_sequence\":%" PRIu64
+             ",\"last_sequence\":%" PRIu64 ",\"first_timestamp_ns\":%" PRId64 ",\"last_timestamp_ns\":%" PRId64
+             ",\"update_timestamp_ns\":%" PRId64 ",\"position\":",
+          g->array_id, g->target_id, g->state == magtensor_msg_TARGET_OPEN ? "TARGET_OPEN" : "TARGET_CLOSED",
+          g->first_sequence, g->last_sequence, g->first_timestamp_ns, g->last_timestamp_ns, g->update_timestamp_ns);
+  jvec(f, &g->position); fputs(",\"moment\":", f); jvec(f, &g->moment);
+  fputs(",\"position_covariance\":", f); jmat(f, &g->position_covariance);
+  fputs(",\"moment_covariance\":", f); jmat(f, &g->moment_covariance);
+  fputs(",\"closest_range\":", f); jnum(f, g->closest_range);
+  fprintf(f, ",\"samples\":%" PRIu32 ",\"fit_samples\":%" PRIu32 ",\"residual_rms\":", g->samples, g->fit_samples);
+  jnum(f, g->residual_rms); fputs(",\"signal_rms\":", f); jnum(f, g->signal_rms);
+  fputs(",\"noise\":", f); jnum(f, g->noise);
+  fprintf(f, ",\"confident\":%s,\"overlapping\":%s,\"overlap_reasons\":%" PRIu32 ",\"quality_detail\":",
+          g->confident ? "true" : "false", g->overlapping ? "true" : "false", g->overlap_reasons);
+  jstr(f, g->quality_detail);
+  fprintf(f, ",\"calibration_version\":%" PRIu64 "}", g->calibration_version);
+}
 static void write_status(FILE* f, const magtensor_msg_ComponentStatus* s) {
   fputs("{\"component_name\":", f); jstr(f, s->component_name); fputs(",\"host\":", f); jstr(f, s->host);
   fprintf(f, ",\"process_id\":%" PRId32 ",\"timestamp_ns\":%" PRId64 ",\"state\":\"%s\",\"detail\":", s->process_id,
@@ -193,6 +211,7 @@ static int run_sub(dds_domainid_t domain, const char* dir, unsigned long tensors
       {"tensor", "magtensor/tensor", &magtensor_msg_TensorSample_desc, (writer_fn)write_tensor, 0, 100, 0, DDS_MSECS(250), 0, NULL, 0},
       {"calibration", "magtensor/calibration", &magtensor_msg_Calibration_desc, (writer_fn)write_calibration, 1, 1, 0, 0, 0, NULL, 0},
       {"target_estimate", "magtensor/target_estimate", &magtensor_msg_TargetEstimate_desc, (writer_fn)write_estimate, 1, 16, 0, 0, 0, NULL, 0},
+      {"target", "magtensor/target", &magtensor_msg_Target_desc, (writer_fn)write_target, 1, 1, 0, 0, 0, NULL, 0},
       {"status", "magtensor/status", &magtensor_msg_ComponentStatus_desc, (writer_fn)write_status, 1, 1, 1, 0, 0, NULL, 0},
   };
   const int n = (int)(sizeof t / sizeof t[0]);

@@ -92,7 +92,7 @@ def case_cyclone_subscribes(s):
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", fast_dir,
-                  "--topics", "tensor,calibration,target_estimate,status")
+                  "--topics", "tensor,calibration,target_estimate,target,status")
     cyc = s.cyclone("cyclone-sub", "sub", cyc_dir, "650", "3600", "300")
     loc.wait_log(r"event=tensor_writer_matched", 30)
     ident.wait_log(r"event=identifier_ready", 30)
@@ -146,6 +146,14 @@ def case_cyclone_subscribes(s):
     names = {k[0] for k in common}
     check({"compensation", "identification-sensor-level", "localisation", "acquisition"} <= names,
           f"status of every component expected on both sides, common: {sorted(names)}")
+    # Target list (keyed by array_id + target_id, KEEP_LAST 1 per instance): as for status,
+    # each side may have coalesced a different update; what both have must be identical.
+    ft = {(x["target_id"], x["update_timestamp_ns"]): x for x in read_jsonl(os.path.join(fast_dir, "target.jsonl"))[1]}
+    ct = {(x["target_id"], x["update_timestamp_ns"]): x for x in read_jsonl(os.path.join(cyc_dir, "target.jsonl"))[1]}
+    common_t = set(ft) & set(ct)
+    check(common_t, f"no target list sample on both sides (magtensor-record {len(ft)}, Cyclone {len(ct)})")
+    check(all(ft[k] == ct[k] for k in common_t), "target samples with the same key and update time differ")
+    report.append(f"target {len(common_t)} common, equal")
     # (No share of common samples is asserted: under load the two KEEP_LAST 1 readers drop
     # different samples of a burst; 13 of 17 was seen.)
     report.append(f"status {len(common)} common samples equal ({len(cs)} Cyclone, {len(fs)} Fast DDS)")

@@ -27,6 +27,13 @@ if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/t
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_localisation)
   set_tests_properties(localisation.multiprocess_estimates_over_dds PROPERTIES
     TIMEOUT 240 LABELS "localisation;multiprocess")
+  # The target list over DDS on deploy/scenarios/targets.xml, own domain (151; issue 12).
+  add_test(NAME localisation.multiprocess_target_list_over_dds
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_targets.py
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 151
+      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_targets)
+  set_tests_properties(localisation.multiprocess_target_list_over_dds PROPERTIES
+    TIMEOUT 400 LABELS "localisation;multiprocess")
 endif()
 
 # Command-line and config errors are refused with a message naming the option (exit code 2).

@@ -107,6 +107,53 @@ TEST(LocalisationComponent, LearnsTheBackgroundAfterTheCalibrationAndPublishesAt
   EXPECT_GE(refined_near, 8u);
 }
 
+// The target list (issue 12): the reference pass is one anomaly, written open while it lasts
+// and closed once the track has left it, as one confident target at the true position.
+TEST(LocalisationComponent, TheReferencePassGivesOneOpenThenClosedConfidentTarget) {
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  std::vector<TargetListEntry> entries;
+  const std::size_t manoeuvre = st.scenario.segment("manoeuvre").samples;
+  for (std::size_t k = 0; k < st.samples.size(); ++k) {
+    if (k == manoeuvre) ASSERT_FALSE(loc.offerCalibration(st.calibration, st.scenario.array_id));
+    const Calibration* cal = k < manoeuvre ? nullptr : &st.calibration;
+    loc.offerNavigation(st.navigation(k));
+    const LocalisationStep step = loc.offerTensor(st.tensor(k, cal));
+    entries.insert(entries.end(), step.targets.begin(), step.targets.end());
+  }
+  const auto at_end = loc.finishTargets();  // the pass may end inside the anomaly
+  entries.insert(entries.end(), at_end.begin(), at_end.end());
+
+  std::size_t open = 0, closed = 0;
+  std::uint64_t last_open = 0;
+  for (const auto& e : entries) {
+    ASSERT_NE(e.state, TargetListEntry::State::Withdrawn) << "target " << e.target.id;
+    EXPECT_EQ(e.target.id, 1u);
+    if (e.state == TargetListEntry::State::Open) {
+      EXPECT_EQ(closed, 0u) << "open entry after the close";
+      EXPECT_GE(e.target.last_index, last_open);
+      last_open = e.target.last_index;
+      ++open;
+      continue;
+    }
+    ++closed;
+    const SurveyTarget& t = e.target;
+    const Dipole& truth = st.samples.front().truth.targets[0];
+    EXPECT_TRUE(t.confident()) << t.quality;
+    EXPECT_FALSE(t.overlapping);
+    EXPECT_EQ(t.overlap_reasons, 0u);
+    EXPECT_LT((t.dipole.position - truth.position).norm() / t.closest_range_m, 0.001);
+    EXPECT_GT((t.covariance.block<3, 3>(0, 0).trace()), 0.0);
+    EXPECT_LE(t.first_index, t.last_index);
+    EXPECT_EQ(e.calibration_version, 1u);
+  }
+  // Open entries at most once a second of the ~20 s anomaly; one close.
+  EXPECT_GE(open, 5u);
+  EXPECT_LE(open, 40u);
+  EXPECT_EQ(closed, 1u);
+  ASSERT_EQ(loc.targetList().size(), 1u);
+}
+
 TEST(LocalisationComponent, PairsByTimestampAcrossLagsAndRestartedSequences) {
   const Stream& st = stream();
   TargetLocaliser loc(settings());

@@ -63,6 +63,23 @@ def open_fifo(path, proc, timeout=30):
         time.sleep(0.05)  # polls for the reader's open(2); the deadline above bounds it
 
 
+def feed_paced(feed, rows, loc, chunk=40):
+    """Writes rows to the FIFO in chunks, each once the localiser has processed the chunk
+    before the previous one (its debug log `processed sequence=S`, every 20th sample): at most
+    two chunks in flight, fewer than its input queue holds (100 samples), so a fast replay
+    never makes it drop samples however loaded the machine is."""
+    done, i = -1, 0
+    for start in range(0, len(rows), chunk):
+        if start >= 2 * chunk:
+            want = int(rows[start - 2 * chunk + chunk - 1].split(",")[1]) // 20 * 20
+            while done < want:
+                m, i = loc.wait_log(r"event=processed sequence=(\d+)", 120, i)
+                done = max(done, int(m.group(1)))
+                i += 1
+        feed.writelines(rows[start:start + chunk])
+        feed.flush()
+
+
 def run(opts, procs):
     cfg = os.path.join(opts.source, "deploy", "config")
     scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
@@ -83,7 +100,7 @@ def run(opts, procs):
     first_pass = next((i for i, ph in enumerate(phases) if ph != "calibration_manoeuvre"), None)
     check(first_pass is not None and first_pass >= 100, f"{csv_path}: no manoeuvre followed by a pass")
 
-    loc = start("localisation", "magtensor-localisation", "localisation.xml")
+    loc = start("localisation", "magtensor-localisation", "localisation.xml", "--log-level", "debug")
     comp = start("compensation", "magtensor-compensation", "compensation.xml")
     ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
     loc.wait_log(r"event=tensor_writer_matched count=1", 30)
@@ -99,11 +116,10 @@ def run(opts, procs):
         # Nothing is written before the localiser's navigation reader matched (the stream is
         # published as it is read), so it receives every sample.
         loc.wait_log(r"event=navigation_writer_matched count=1", 30)
-        feed.writelines(rows[:first_pass + 1])
-        feed.flush()
+        feed_paced(feed, rows[:first_pass + 1], loc)
         comp.wait_log(r"event=calibration_applied", 60)
         m, _ = loc.wait_log(r"event=calibration_applied version=(\d+) method=(\S+) history=(\d+) quiet_samples=(\d+)", 60)
-        feed.writelines(rows[first_pass + 1:])
+        feed_paced(feed, rows[first_pass + 1:], loc)
     finally:
         feed.close()
     check(acq.wait_exit(120) == 0, f"acquisition failed; log: {acq.log_path}")

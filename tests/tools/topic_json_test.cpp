@@ -66,6 +66,17 @@ TEST(TopicJson, EveryTypeRoundTrips) {
   e.quality(0.75);
   e.position_covariance().m()[4] = 2.5e-3;
   EXPECT_EQ(json::parse(json(e).dump()).get<m::TargetEstimate>(), e);
+  m::Target g;
+  g.target_id(4);
+  g.state(m::TARGET_CLOSED);
+  g.overlapping(true);
+  g.overlap_reasons(m::OVERLAP_RESIDUAL | m::OVERLAP_DISAGREEMENT);
+  g.quality_detail("overlapping fields: ...");
+  g.position().z(-2.5);
+  const json gj = json(g);
+  EXPECT_EQ(gj["state"], "TARGET_CLOSED");
+  EXPECT_EQ(gj["overlap_reasons"], 3);
+  EXPECT_EQ(json::parse(gj.dump()).get<m::Target>(), g);
   m::TensorSample t;
   t.compensated_valid(true);
   t.calibration_method("joint");
@@ -112,7 +123,9 @@ TEST(TopicJson, TopicsByRoleOrName) {
   EXPECT_EQ(magtensor::tools::topicInfo("magtensor/raw_array_sample").role, "raw_sample");
   EXPECT_EQ(magtensor::tools::topicInfo("target_estimate").units["residual_rms"], "nT");
   EXPECT_THROW(magtensor::tools::topicInfo("tensors"), std::invalid_argument);
-  EXPECT_EQ(magtensor::tools::topicInfos().size(), 8u);
+  EXPECT_EQ(magtensor::tools::topicInfo("magtensor/target").type_name, "magtensor::msg::Target");
+  EXPECT_EQ(magtensor::tools::topicInfo("target").units["closest_range"], "m");
+  EXPECT_EQ(magtensor::tools::topicInfos().size(), 9u);
 }
 
 TEST(TopicJson, TableHeaderAndRowAlign) {

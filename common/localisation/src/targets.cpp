@@ -60,6 +60,18 @@ std::vector<SurveyTarget> TargetSeparator::add(std::uint64_t index, const Locali
 
 std::vector<SurveyTarget> TargetSeparator::finish() { return closeAnomaly(); }
 
+std::optional<OpenAnomaly> TargetSeparator::openAnomaly() const {
+  if (anomaly_.empty()) return std::nullopt;
+  OpenAnomaly a;
+  a.id = next_id_;
+  a.first_index = anomaly_.front().index;
+  a.last_index = anomaly_.back().index;
+  a.first_timestamp_ns = anomaly_.front().timestamp_ns;
+  a.last_timestamp_ns = anomaly_.back().timestamp_ns;
+  a.samples = anomaly_.size();
+  return a;
+}
+
 std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
   std::vector<Member> members;
   members.swap(anomaly_);
@@ -162,6 +174,7 @@ std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
           << static_cast<int>(std::lround(100.0 * worst)) << " % of this one's field here";
       if (others > 1) why << " (and " << others - 1 << " more)";
       targets[a].overlapping = true;
+      targets[a].overlap_reasons |= kOverlapNeighbour;
       targets[a].quality = targets[a].quality == "good" ? why.str() : targets[a].quality + "; " + why.str();
       records_[targets[a].id].cross = why.str();
     }
@@ -228,6 +241,7 @@ void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation
   const std::size_t n = rec.near;
   t.quality.clear();
   t.overlapping = false;
+  t.overlap_reasons = 0;
   const auto fit = refiner_.refine(window, geometry_, starts);
   t.noise_nT = options_.noise_nT > 0.0 ? options_.noise_nT : noise_nT_;
   if (!fit) {
@@ -235,6 +249,7 @@ void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation
     t.dipole = fitDipole(closest_estimate);
     t.quality = "final fit refused: " + fit.reason();
     t.overlapping = unresolved != nullptr;
+    if (unresolved) t.overlap_reasons |= kOverlapUnresolved;
     if (unresolved) t.quality = std::string(unresolved) + "; " + t.quality;
     return;
   }
@@ -270,6 +285,7 @@ void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation
         << t.noise_nT << " nT)";
     problems.push_back(why.str());
     t.overlapping = true;
+    t.overlap_reasons |= kOverlapResidual;
   }
   if (t.agreeing < options_.min_agreeing) {
     std::ostringstream why;
@@ -277,11 +293,16 @@ void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation
         << " % of the " << n << " samples near it agree on one position";
     problems.push_back(why.str());
     t.overlapping = true;
+    t.overlap_reasons |= kOverlapDisagreement;
   }
-  if (unresolved) t.overlapping = true;
+  if (unresolved) {
+    t.overlapping = true;
+    t.overlap_reasons |= kOverlapUnresolved;
+  }
   if (!rec.cross.empty()) {
     problems.push_back(rec.cross);
     t.overlapping = true;
+    t.overlap_reasons |= kOverlapNeighbour;
   }
   if (problems.empty()) {
     t.quality = "good";
@@ -290,9 +311,16 @@ void TargetSeparator::assess(SurveyTarget& t, const std::vector<ArrayObservation
   }
 }
 
-std::vector<SurveyTarget> TargetSeparator::refineJointly(std::vector<SurveyTarget> targets, int passes) {
+std::vector<SurveyTarget> TargetSeparator::refineJointly(std::vector<SurveyTarget> targets, int passes,
+                                                         const std::vector<SurveyTarget>& context) {
   for (int pass = 0; pass < passes; ++pass) {
-    const std::vector<SurveyTarget> previous = targets;
+    std::vector<SurveyTarget> previous;
+    for (const auto& u : targets)
+      if (u.converged) previous.push_back(u);
+    for (const auto& u : context) {
+      const bool refitted = std::any_of(targets.begin(), targets.end(), [&](const SurveyTarget& t) { return t.id == u.id; });
+      if (u.converged && !refitted) previous.push_back(u);
+    }
     for (auto& t : targets) {
       const auto rec = records_.find(t.id);
       if (rec == records_.end() || rec->second.window.empty()) continue;

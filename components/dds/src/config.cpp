@@ -25,6 +25,7 @@ const std::map<std::string, TopicSettings>& defaults() {
       {"calibration", {"magtensor/calibration", "calibration"}},
       {"calibration_request", {"magtensor/calibration_request", "calibration_request"}},
       {"target_estimate", {"magtensor/target_estimate", "target_estimate"}},
+      {"target", {"magtensor/target", "target"}},
       {"status", {"magtensor/status", "status"}},
   };
   return d;

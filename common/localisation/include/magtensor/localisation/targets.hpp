@@ -24,6 +24,7 @@
 // A flagged target is never "confident": its position is the best single-dipole guess only.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,23 @@ struct TargetSeparationOptions {
   RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
 };
 
+// Why a target is flagged overlapping (bits of SurveyTarget::overlap_reasons; the same values
+// as the OVERLAP_* constants of idl/target.idl).
+enum OverlapReason : std::uint32_t {
+  kOverlapResidual = 1,      // one dipole leaves a residual above noise and the field fraction
+  kOverlapDisagreement = 2,  // fewer than min_agreeing of the nearby samples agree on one position
+  kOverlapNeighbour = 4,     // another target of the same anomaly contributes to its samples
+  kOverlapUnresolved = 8,    // the anomaly had no stable cluster at all
+};
+
+// The anomaly still being collected (what a streaming caller can report before it closes).
+struct OpenAnomaly {
+  std::uint32_t id = 0;      // the id its first target will get
+  std::uint64_t first_index = 0, last_index = 0;
+  std::int64_t first_timestamp_ns = 0, last_timestamp_ns = 0;
+  std::size_t samples = 0;
+};
+
 struct SurveyTarget {
   std::uint32_t id = 0;              // 1, 2, … in the order the targets were passed
   Dipole dipole;                     // world frame (NED)
@@ -66,6 +84,7 @@ struct SurveyTarget {
   int iterations = 0;
   bool converged = false;
   bool overlapping = false;          // fields of more than one target (see above)
+  std::uint32_t overlap_reasons = 0; // OverlapReason bits
   std::string quality;               // "good" or why not (names the quantities)
   bool confident() const { return quality == "good"; }
 };
@@ -83,7 +102,14 @@ class TargetSeparator {
   // Offline, after finish(): each target refitted on its samples with the fields of all the
   // other listed targets subtracted (`passes` times), so that neighbours' far fields no longer
   // bias it; the quality checks are redone on the new fit.
-  std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2);
+  // `context`: further listed targets whose fields are subtracted but which are not refitted
+  // (a streaming caller refits only the neighbourhood of a newly closed target). Targets whose
+  // own fit did not converge are never subtracted: their dipole explains nothing reliably.
+  std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2,
+                                          const std::vector<SurveyTarget>& context = {});
+
+  // The anomaly being collected, if any (streaming: an "open" entry of the list).
+  std::optional<OpenAnomaly> openAnomaly() const;
 
   // Noise for the overlap test when options.noise_nT is 0 (e.g. the background's spread).
   void setNoise(double noise_nT) { noise_nT_ = noise_nT; }

@@ -35,7 +35,7 @@ struct TopicSettings {
   std::string name;
   std::string profile;
 };
-// Roles: raw_sample navigation truth tensor calibration calibration_request target_estimate status.
+// Roles: raw_sample navigation truth tensor calibration calibration_request target_estimate target status.
 TopicSettings defaultTopic(const std::string& role);
 std::vector<std::string> topicRoles();
 

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+"""Multi-process test of the target list over DDS (issue 12), run by ctest.
+
+The real processes in their own DDS domain on loopback: localisation, compensation,
+identification (sensor-level) and acquisition of deploy/scenarios/targets.xml (five dipoles on
+a 1.6 km line, the last two overlapping), fed as in mp_localisation.py: the scenario recorded
+to CSV, the manoeuvre written to a FIFO, the survey only once compensator and localiser applied
+the identifier's calibration, and then paced by the localiser's progress (feed_paced: it never
+drops a sample, however loaded the machine). Waits on log conditions with timeouts, never on sleeps; always
+stops and reaps the children and fails on Fast DDS shared-memory files left behind.
+
+Once the localiser has closed as many targets as magtensor-eval lists offline, a late-joining
+magtensor-record subscribes to magtensor/target (TRANSIENT_LOCAL) and must receive the whole
+list as published. Checks on that list:
+  - for every entry of magtensor-eval's offline list a CLOSED entry within 0.1 % of range of
+    it (1 % for a flagged one: its position is a single-dipole guess at two sources), with the same confident / overlapping verdicts and overlapping sample ranges; any other
+    entry must be flagged (not confident) and far (> 60 m) from every true target;
+  - every standalone true target found by a confident entry within 1 % of its closest range;
+  - the overlapping pair: no confident entry near it, its entry flagged overlapping with reason
+    bits and an "overlapping fields" quality text.
+
+usage: mp_targets.py --bin DIR --source DIR --domain N --work DIR
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
+sys.path.insert(0, HERE)
+from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+from mp_localisation import feed_paced, open_fifo  # noqa: E402
+
+OVERLAP_BITS = {1: "residual", 2: "disagreement", 4: "neighbour", 8: "unresolved"}
+
+
+def scenario_dipoles(path):
+    root = ET.parse(path).getroot()
+    out = []
+    for d in root.findall("environment/dipole"):
+        out.append(([float(v) for v in d.find("position").text.split()],
+                    [float(v) for v in d.find("moment").text.split()]))
+    check(len(out) >= 3, f"{path}: expected several dipoles")
+    return out
+
+
+def dist(a, b):
+    return sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
+
+
+def vec(v):
+    return [v["x"], v["y"], v["z"]]
+
+
+def run(opts, procs):
+    cfg = os.path.join(opts.source, "deploy", "config")
+    scenario = os.path.join(opts.source, "deploy", "scenarios", "targets.xml")
+
+    def start(name, exe, config, *extra):
+        p = Proc(name, [os.path.join(opts.bin, exe), "--config", os.path.join(cfg, config),
+                        "--domain", str(opts.domain), *extra], opts.work)
+        procs.append(p)
+        return p
+
+    # magtensor-eval's offline target list of the same scenario.
+    ev = subprocess.run([os.path.join(opts.bin, "magtensor-eval"), "--scenario", scenario, "--method", "none",
+                         "--json"], capture_output=True, text=True, timeout=300)
+    check(ev.returncode == 0, f"magtensor-eval failed: {ev.stderr[-2000:]}")
+    offline = json.loads(ev.stdout)["localisation"]["targets"]
+    check(len(offline) >= 4, f"offline list has only {len(offline)} entries")
+
+    csv_path = os.path.join(opts.work, "targets.csv")
+    rec = start("record-csv", "magtensor-acquisition", "acquisition.xml", "--scenario", scenario,
+                "--pace", "fast", "--record", csv_path)
+    check(rec.wait_exit(300) == 0, f"recording the scenario failed; log: {rec.log_path}")
+    with open(csv_path) as f:
+        rows = [l for l in f if l.strip() and not l.startswith(("#", "array_id", "phase"))]
+    phases = [r.split(",")[3] for r in rows]
+    first_pass = next((i for i, ph in enumerate(phases) if ph != "calibration_manoeuvre"), None)
+    check(first_pass is not None and first_pass >= 100, f"{csv_path}: no manoeuvre followed by a survey")
+
+    loc = start("localisation", "magtensor-localisation", "localisation.xml", "--log-level", "debug")
+    comp = start("compensation", "magtensor-compensation", "compensation.xml")
+    ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
+    loc.wait_log(r"event=tensor_writer_matched count=1", 30)
+    ident.wait_log(r"event=identifier_ready", 30)
+    fifo = os.path.join(opts.work, "samples.fifo")
+    if os.path.exists(fifo):
+        os.unlink(fifo)
+    os.mkfifo(fifo)
+    acq = start("acquisition", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
+                "--stream", fifo, "--pace", "fast", "--wait-readers", "2", "--exit-at-end", "true")
+    feed = open_fifo(fifo, acq)
+    try:
+        loc.wait_log(r"event=navigation_writer_matched count=1", 30)
+        feed_paced(feed, rows[:first_pass + 1], loc)
+        comp.wait_log(r"event=calibration_applied", 60)
+        loc.wait_log(r"event=calibration_applied", 60)
+        feed_paced(feed, rows[first_pass + 1:], loc)
+    finally:
+        feed.close()
+    check(acq.wait_exit(300) == 0, f"acquisition failed; log: {acq.log_path}")
+    # Every offline target closed by the localiser (each close is logged).
+    closed = set()
+    i = 0
+    while len(closed) < len(offline):
+        m, i = loc.wait_log(r"event=target target_id=(\d+) state=closed", 120, i)
+        closed.add(int(m.group(1)))
+        i += 1
+
+    # A late joiner gets the list (TRANSIENT_LOCAL, one sample per target).
+    rec_dir = os.path.join(opts.work, "late")
+    late = start("late-record", "magtensor-record", "record.xml", "--out", rec_dir, "--topics", "target",
+                 "--until", f"target={len(offline)}", "--linger-ms", "500", "--timeout-ms", "30000")
+    check(late.wait_exit(60) == 0, f"late recorder did not receive {len(offline)} targets; log: {late.log_path}")
+    for p in (loc, comp, ident):
+        check(p.stop() == 0, f"{p.name} did not shut down cleanly; log: {p.log_path}")
+    with open(os.path.join(rec_dir, "target.jsonl")) as f:
+        samples = [json.loads(l)["sample"] for l in f.read().splitlines()[1:]]
+    listed = {}
+    for s in samples:
+        listed[s["target_id"]] = s  # the newest state of each instance
+    check(all(s["state"] == "TARGET_CLOSED" for s in listed.values()),
+          f"open entries left: {[s['target_id'] for s in listed.values() if s['state'] != 'TARGET_CLOSED']}")
+    truths = scenario_dipoles(scenario)
+    true_figs = json.loads(ev.stdout)["localisation"]["true_targets"]
+    report, matched = [], set()
+    for o in offline:
+        # The DDS entry nearest the offline one (ids may differ: see "extra" below).
+        d = min(listed.values(), key=lambda t: dist(vec(t["position"]), o["position_m"]))
+        matched.add(d["target_id"])
+        diff = 100 * dist(vec(d["position"]), o["position_m"]) / o["closest_range_m"]
+        # A flagged entry's position is a single-dipole guess at two sources: same anomaly, 1 %.
+        limit = 0.1 if o["confident"] else 1.0
+        check(diff <= limit, f"offline target {o['id']} at {o['position_m']}: nearest DDS entry {d['target_id']} at "
+                            f"{vec(d['position'])} differs by {diff:.4f} % of range (limit {limit} %)")
+        check(d["confident"] == o["confident"] and d["overlapping"] == o["overlapping"],
+              f"target {o['id']}: DDS confident/overlapping {d['confident']}/{d['overlapping']}, offline "
+              f"{o['confident']}/{o['overlapping']} ({d['quality_detail']})")
+        check(d["overlapping"] == (d["overlap_reasons"] != 0), f"target {d['target_id']}: overlap flag and reasons disagree")
+        check(d["first_sequence"] <= o["last_sample"] and o["first_sample"] <= d["last_sequence"],
+              f"target {o['id']}: DDS samples {d['first_sequence']}-{d['last_sequence']} do not overlap the offline "
+              f"{o['first_sample']}-{o['last_sample']}")
+        report.append(f"{o['id']}->{d['target_id']} {diff:.4f} %")
+    # The stream's background is not the batch one, so a fringe anomaly may be separated
+    # differently: an extra entry is allowed only if flagged and far from every true target.
+    extra = [t for t in listed.values() if t["target_id"] not in matched]
+    for t in extra:
+        near = min(dist(vec(t["position"]), p) for p, _ in truths)
+        check(not t["confident"] and near > 60, f"extra DDS entry {t['target_id']} ({t['quality_detail']}) is "
+                                                f"{'confident' if t['confident'] else 'flagged'}, {near:.0f} m from a true target")
+
+    found = []
+    for k, (pos, _) in enumerate(truths):
+        cpa = true_figs[k]["closest_range_m"]  # closest approach of the line (offline figures)
+        near = [t for t in listed.values() if dist(vec(t["position"]), pos) <= 0.01 * cpa]
+        overlapping_pair = any(dist(pos, q) < 60 for j, (q, _) in enumerate(truths) if j != k)
+        if overlapping_pair:
+            check(not any(t["confident"] for t in listed.values() if dist(vec(t["position"]), pos) < 60),
+                  f"true target {k + 1} of the overlapping pair has a confident entry near it")
+            flagged = [t for t in listed.values() if t["overlapping"] and dist(vec(t["position"]), pos) < 60]
+            check(flagged, f"true target {k + 1} of the overlapping pair: no flagged entry near it")
+            for t in flagged:
+                check("overlapping fields" in t["quality_detail"], f"target {t['target_id']}: {t['quality_detail']}")
+            found.append(f"T{k + 1} flagged ({'+'.join(v for b, v in OVERLAP_BITS.items() if flagged[0]['overlap_reasons'] & b)})")
+        else:
+            conf = [t for t in near if t["confident"]]
+            check(conf, f"true target {k + 1} at {pos}: no confident entry within 1 % of range {cpa:.1f} m")
+            err = min(100 * dist(vec(t["position"]), pos) / cpa for t in conf)
+            found.append(f"T{k + 1} {err:.4f} %")
+    print(f"{len(listed)} targets over DDS (late joiner); magtensor-eval's {len(offline)} matched within "
+          f"{', '.join(report)} of range; {len(extra)} extra, flagged: "
+          f"{[(t['target_id'], t['overlap_reasons']) for t in extra]}; truth: {'; '.join(found)}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--domain", type=int, required=True)
+    ap.add_argument("--work", required=True)
+    opts = ap.parse_args()
+    os.makedirs(opts.work, exist_ok=True)
+    before = shm_files()
+    procs, problems = [], []
+    try:
+        run(opts, procs)
+    except LaunchError as e:
+        problems.append(str(e))
+    finally:
+        stop_problems, left = stop_and_clean(procs, before, opts.domain)
+        problems += stop_problems
+        if left:
+            problems.append(f"shared-memory files left behind (removed now): {left}")
+    if problems:
+        print("FAILED: " + "; ".join(problems))
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
