@@ -30,3 +30,17 @@ if(TARGET magtensor_evaluation)
   set_tests_properties(bench.eval_survey_smoke PROPERTIES LABELS bench TIMEOUT 300
     PASS_REGULAR_EXPRESSION "BM_EvalSurvey/250/iterations:1 .*targets=1")
 endif()
+
+# A live magtensor-localisation publishing every sample of a 100 Hz survey in real time, over
+# DDS, CPU from /proc (issue 12; localisation_live.py, README "Localisation speed"). The ctest
+# entry is a short smoke run (it must have run and kept up); the README figure is the default
+# 6 000-sample run. Own DDS domain 152.
+if(TARGET magtensor-localisation)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME bench.localisation_live_smoke
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/localisation_live.py
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 152
+      --work ${CMAKE_CURRENT_BINARY_DIR}/localisation_live --samples 500)
+  set_tests_properties(bench.localisation_live_smoke PROPERTIES LABELS "bench;localisation;multiprocess" TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "magtensor-localisation live, 100 Hz, publishing every sample: [0-9]+ samples")
+endif()
