@@ -12,6 +12,7 @@ add_library(magtensor_localisation
   src/refinement_ipopt.cpp
   src/localiser.cpp
   src/targets.cpp
+  src/pair_fit.cpp
   src/localisation_metrics.cpp
 )
 target_include_directories(magtensor_localisation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

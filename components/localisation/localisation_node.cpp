@@ -182,6 +182,7 @@ m::Target toMsg(const TargetListEntry& e) {
   t.overlap_reasons(g.overlap_reasons);
   t.quality_detail(g.quality.substr(0, 255));  // string<256>: N-1 characters (TOPICS.md)
   t.calibration_version(e.calibration_version);
+  t.pair_target_id(g.pair_with);
   return t;
 }
 

@@ -117,7 +117,7 @@ void from_json(const json& j, TargetEstimate& v) { EST(FROM) }
   X(array_id) X(target_id) X(state) X(first_sequence) X(last_sequence) X(first_timestamp_ns) X(last_timestamp_ns) \
   X(update_timestamp_ns) X(position) X(moment) X(position_covariance) X(moment_covariance) X(closest_range)   \
   X(samples) X(fit_samples) X(residual_rms) X(signal_rms) X(noise) X(confident) X(overlapping)               \
-  X(overlap_reasons) X(quality_detail) X(calibration_version)
+  X(overlap_reasons) X(quality_detail) X(calibration_version) X(pair_target_id)
 void to_json(json& j, const Target& v) { TGT(TO) }
 void from_json(const json& j, Target& v) { TGT(FROM) }
 #define REJ(X) X(reason) X(count)

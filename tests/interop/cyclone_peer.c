@@ -167,7 +167,8 @@ static void write_target(FILE* f, const magtensor_msg_Target* g) {
   fprintf(f, ",\"confident\":%s,\"overlapping\":%s,\"overlap_reasons\":%" PRIu32 ",\"quality_detail\":",
           g->confident ? "true" : "false", g->overlapping ? "true" : "false", g->overlap_reasons);
   jstr(f, g->quality_detail);
-  fprintf(f, ",\"calibration_version\":%" PRIu64 "}", g->calibration_version);
+  fprintf(f, ",\"calibration_version\":%" PRIu64 ",\"pair_target_id\":%" PRIu32 "}", g->calibration_version,
+          g->pair_target_id);
 }
 static void write_status(FILE* f, const magtensor_msg_ComponentStatus* s) {
   fputs("{\"component_name\":", f); jstr(f, s->component_name); fputs(",\"host\":", f); jstr(f, s->host);

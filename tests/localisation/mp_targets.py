@@ -16,8 +16,9 @@ list as published. Checks on that list:
     it (1 % for a flagged one: its position is a single-dipole guess at two sources), with the same confident / overlapping verdicts and overlapping sample ranges; any other
     entry must be flagged (not confident) and far (> 60 m) from every true target;
   - every standalone true target found by a confident entry within 1 % of its closest range;
-  - the overlapping pair: no confident entry near it, its entry flagged overlapping with reason
-    bits and an "overlapping fields" quality text.
+  - the overlapping pair: no confident entry near it, its entries flagged overlapping with reason
+    bits and an "overlapping fields" quality text, and resolved by the joint two-dipole fit: for
+    each of the two, an entry of the pair (pair_target_id set) within 1 % of its range.
 
 usage: mp_targets.py --bin DIR --source DIR --domain N --work DIR
 """
@@ -165,7 +166,13 @@ def run(opts, procs):
             check(flagged, f"true target {k + 1} of the overlapping pair: no flagged entry near it")
             for t in flagged:
                 check("overlapping fields" in t["quality_detail"], f"target {t['target_id']}: {t['quality_detail']}")
-            found.append(f"T{k + 1} flagged ({'+'.join(v for b, v in OVERLAP_BITS.items() if flagged[0]['overlap_reasons'] & b)})")
+            # The joint two-dipole fit: an entry of a pair within 1 % of range of this target.
+            pair = [t for t in flagged if t["pair_target_id"] != 0 and dist(vec(t["position"]), pos) <= 0.01 * cpa]
+            check(pair, f"true target {k + 1} of the overlapping pair: no pair entry within 1 % of range "
+                        f"({[(t['target_id'], vec(t['position'])) for t in flagged]})")
+            err = 100 * dist(vec(pair[0]["position"]), pos) / cpa
+            found.append(f"T{k + 1} flagged ({'+'.join(v for b, v in OVERLAP_BITS.items() if pair[0]['overlap_reasons'] & b)}),"
+                         f" pair entry {pair[0]['target_id']}<->{pair[0]['pair_target_id']} at {err:.3f} %")
         else:
             conf = [t for t in near if t["confident"]]
             check(conf, f"true target {k + 1} at {pos}: no confident entry within 1 % of range {cpa:.1f} m")

@@ -2,6 +2,8 @@
 // reference pass. Truth scores the estimates, never feeds them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 
 #include "magtensor/evaluation/evaluation.hpp"
@@ -88,6 +90,28 @@ TEST(MultiTargetSurvey, OverlappingTargetsAreFlaggedNeverOneConfidentWrongPositi
   EXPECT_FALSE(r.ev.true_targets[4].found);
   EXPECT_TRUE(r.ev.true_targets[3].entry_overlapping);
   EXPECT_TRUE(r.ev.true_targets[4].entry_overlapping);
+}
+
+// Inside the flagged anomaly a joint two-dipole fit explains the readings where one dipole
+// cannot (issue 12): the pair is listed as two entries, each within 1 % of its true target's
+// closest range, still flagged (never confident), naming each other.
+TEST(MultiTargetSurvey, TheOverlappingPairIsResolvedIntoTwoFlaggedEntriesByAJointFit) {
+  const SurveyRun& r = targets();
+  for (const std::size_t k : {std::size_t{3}, std::size_t{4}}) {
+    const TrueTargetFigures& f = r.ev.true_targets[k];
+    SCOPED_TRACE("true target " + std::to_string(k + 1));
+    const auto e = std::find_if(r.ev.targets.begin(), r.ev.targets.end(),
+                                [&](const SurveyTarget& t) { return t.id == f.entry; });
+    ASSERT_NE(e, r.ev.targets.end());
+    EXPECT_LE(f.entry_error_percent, 1.0);
+    EXPECT_NE(e->pair_with, 0u) << e->quality;
+    EXPECT_TRUE(e->overlapping);
+    EXPECT_FALSE(e->confident());
+    EXPECT_NE(e->quality.find("resolved into two dipoles"), std::string::npos) << e->quality;
+    // Clearly better than one dipole: the residual the pair replaced is ≥ 5× larger.
+    EXPECT_GE(e->single_residual_rms_nT, 5.0 * e->residual_rms_nT);
+  }
+  EXPECT_NE(r.ev.true_targets[3].entry, r.ev.true_targets[4].entry);
 }
 
 TEST(MultiTargetSurvey, TheReferencePassIsOneConfidentTarget) {

@@ -1,5 +1,7 @@
 #include "magtensor/localisation/targets.hpp"
 
+#include "magtensor/localisation/pair_fit.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -179,7 +181,67 @@ std::vector<SurveyTarget> TargetSeparator::closeAnomaly() {
       records_[targets[a].id].cross = why.str();
     }
   }
+  if (options_.pair_fit)
+    for (std::size_t k = targets.size(); k-- > 0;)
+      if (targets[k].overlap_reasons & kOverlapResidual) tryPair(targets, k);
   return targets;
+}
+
+void TargetSeparator::tryPair(std::vector<SurveyTarget>& targets, std::size_t k) {
+  SurveyTarget& t = targets[k];
+  FitRecord& rec = records_[t.id];
+  if (rec.window.size() < 10 || !t.converged) return;
+  // Starts: the one-dipole solution split along the track, half the moment each.
+  const Vec3 c0 = centroidWorld(rec.window.front(), geometry_), c1 = centroidWorld(rec.window.back(), geometry_);
+  const Vec3 along = (c1 - c0).norm() > 0 ? Vec3((c1 - c0).normalized()) : Vec3::UnitX();
+  const Vec3 across = along.cross(Vec3::UnitZ()).norm() > 0.1 ? Vec3(along.cross(Vec3::UnitZ()).normalized()) : Vec3::UnitY();
+  std::vector<PairVector> starts;
+  for (const double d : {4.0, 8.0, 16.0})
+    for (const Vec3& dir : {along, Vec3((along + across).normalized()), Vec3((along - across).normalized())}) {
+      PairVector s;
+      s << t.dipole.position - 0.5 * d * dir, 0.5 * t.dipole.moment, t.dipole.position + 0.5 * d * dir,
+          0.5 * t.dipole.moment, fitBackground(rec.theta);
+      starts.push_back(s);
+    }
+  const DipolePairFit fit = fitDipolePair(rec.window, geometry_, starts);
+  if (!fit.converged || !std::isfinite(fit.residual_rms_nT)) return;
+  const double separation = (fit.first.position - fit.second.position).norm();
+  double range1 = std::numeric_limits<double>::infinity(), range2 = range1;
+  for (const auto& obs : rec.window) {
+    const Vec3 c = centroidWorld(obs, geometry_);
+    range1 = std::min(range1, (c - fit.first.position).norm());
+    range2 = std::min(range2, (c - fit.second.position).norm());
+  }
+  const double max_range = options_.refinement.max_range_m;
+  const bool residual_ok = fit.residual_rms_nT <= options_.max_residual_ratio * t.noise_nT ||
+                           fit.residual_rms_nT <= options_.max_residual_fraction * t.signal_rms_nT;
+  if (!(fit.residual_rms_nT * options_.pair_improvement <= t.residual_rms_nT) || !residual_ok ||
+      separation < options_.pair_min_separation_m || range1 > max_range || range2 > max_range)
+    return;
+  std::ostringstream why;
+  why.precision(3);
+  why << "resolved into two dipoles " << separation << " m apart by a joint fit (residual "
+      << fit.residual_rms_nT << " nT against " << t.residual_rms_nT << " nT for one)";
+  SurveyTarget a = t, b = t;
+  b.id = next_id_++;
+  for (SurveyTarget* e : {&a, &b}) {
+    e->single_residual_rms_nT = t.residual_rms_nT;
+    e->residual_rms_nT = fit.residual_rms_nT;
+    e->covariance = FitMatrix::Zero();  // not computed for a pair
+    e->position_sigma_m = e->moment_sigma = Vec3::Zero();
+    e->iterations = fit.iterations;
+    e->quality = why.str() + "; " + t.quality;
+  }
+  a.dipole = fit.first;
+  a.closest_range_m = range1;
+  a.pair_with = b.id;
+  b.dipole = fit.second;
+  b.closest_range_m = range2;
+  b.pair_with = a.id;
+  rec.pair = true;
+  records_[b.id].pair = true;
+  targets[k] = a;
+  targets.insert(targets.begin() + static_cast<std::ptrdiff_t>(k) + 1, b);
 }
 
 SurveyTarget TargetSeparator::fitCluster(const std::vector<const Member*>& cluster,
@@ -323,7 +385,7 @@ std::vector<SurveyTarget> TargetSeparator::refineJointly(std::vector<SurveyTarge
     }
     for (auto& t : targets) {
       const auto rec = records_.find(t.id);
-      if (rec == records_.end() || rec->second.window.empty()) continue;
+      if (rec == records_.end() || rec->second.window.empty() || rec->second.pair) continue;
       std::vector<ArrayObservation> window = rec->second.window;
       for (auto& obs : window)
         for (int s = 0; s < kSensorCount; ++s) {

@@ -44,6 +44,12 @@ struct TargetSeparationOptions {
   double max_residual_ratio = 3.0;   // residual RMS / noise above this …
   double max_residual_fraction = 0.01;  // … and above this fraction of the field: overlapping
   double min_agreeing = 0.5;         // of the fit's samples, the fraction in the cluster
+  // Two dipoles fitted jointly (pair_fit.hpp) where one leaves a residual: reported as two
+  // entries (still flagged) when the pair's residual is at least pair_improvement times smaller
+  // and passes the residual test, both dipoles in range and at least pair_min_separation_m apart.
+  bool pair_fit = true;
+  double pair_improvement = 5.0;
+  double pair_min_separation_m = 1.0;
   RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
 };
 
@@ -85,6 +91,8 @@ struct SurveyTarget {
   bool converged = false;
   bool overlapping = false;          // fields of more than one target (see above)
   std::uint32_t overlap_reasons = 0; // OverlapReason bits
+  std::uint32_t pair_with = 0;       // the other entry of a jointly fitted pair (0: none)
+  double single_residual_rms_nT = 0.0;  // a pair entry: the one-dipole fit's residual it replaced
   std::string quality;               // "good" or why not (names the quantities)
   bool confident() const { return quality == "good"; }
 };
@@ -130,7 +138,10 @@ class TargetSeparator {
     std::string unresolved;  // reason when the anomaly had no stable cluster
     std::string cross;       // another target of its anomaly contributing (closeAnomaly)
     std::size_t near = 0;    // samples near it (before thinning)
+    bool pair = false;       // one of a jointly fitted pair: not refitted alone
   };
+  // Replaces targets[k] by the two dipoles of a joint fit when it is clearly better.
+  void tryPair(std::vector<SurveyTarget>& targets, std::size_t k);
   std::vector<SurveyTarget> closeAnomaly();
   void assess(SurveyTarget& t, const std::vector<ArrayObservation>& window,
               const std::vector<FitVector>& starts, FitRecord& record);
