@@ -24,6 +24,7 @@
 // A flagged target is never "confident": its position is the best single-dipole guess only.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,7 +44,30 @@ struct TargetSeparationOptions {
   double max_residual_ratio = 3.0;   // residual RMS / noise above this …
   double max_residual_fraction = 0.01;  // … and above this fraction of the field: overlapping
   double min_agreeing = 0.5;         // of the fit's samples, the fraction in the cluster
+  // Two dipoles fitted jointly (pair_fit.hpp) where one leaves a residual: reported as two
+  // entries (still flagged) when the pair's residual is at least pair_improvement times smaller
+  // and passes the residual test, both dipoles in range and at least pair_min_separation_m apart.
+  bool pair_fit = true;
+  double pair_improvement = 5.0;
+  double pair_min_separation_m = 1.0;
   RefinementOptions refinement;      // the final fit's solver and gates (window limits unused)
+};
+
+// Why a target is flagged overlapping (bits of SurveyTarget::overlap_reasons; the same values
+// as the OVERLAP_* constants of idl/target.idl).
+enum OverlapReason : std::uint32_t {
+  kOverlapResidual = 1,      // one dipole leaves a residual above noise and the field fraction
+  kOverlapDisagreement = 2,  // fewer than min_agreeing of the nearby samples agree on one position
+  kOverlapNeighbour = 4,     // another target of the same anomaly contributes to its samples
+  kOverlapUnresolved = 8,    // the anomaly had no stable cluster at all
+};
+
+// The anomaly still being collected (what a streaming caller can report before it closes).
+struct OpenAnomaly {
+  std::uint32_t id = 0;      // the id its first target will get
+  std::uint64_t first_index = 0, last_index = 0;
+  std::int64_t first_timestamp_ns = 0, last_timestamp_ns = 0;
+  std::size_t samples = 0;
 };
 
 struct SurveyTarget {
@@ -66,6 +90,9 @@ struct SurveyTarget {
   int iterations = 0;
   bool converged = false;
   bool overlapping = false;          // fields of more than one target (see above)
+  std::uint32_t overlap_reasons = 0; // OverlapReason bits
+  std::uint32_t pair_with = 0;       // the other entry of a jointly fitted pair (0: none)
+  double single_residual_rms_nT = 0.0;  // a pair entry: the one-dipole fit's residual it replaced
   std::string quality;               // "good" or why not (names the quantities)
   bool confident() const { return quality == "good"; }
 };
@@ -83,7 +110,14 @@ class TargetSeparator {
   // Offline, after finish(): each target refitted on its samples with the fields of all the
   // other listed targets subtracted (`passes` times), so that neighbours' far fields no longer
   // bias it; the quality checks are redone on the new fit.
-  std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2);
+  // `context`: further listed targets whose fields are subtracted but which are not refitted
+  // (a streaming caller refits only the neighbourhood of a newly closed target). Targets whose
+  // own fit did not converge are never subtracted: their dipole explains nothing reliably.
+  std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2,
+                                          const std::vector<SurveyTarget>& context = {});
+
+  // The anomaly being collected, if any (streaming: an "open" entry of the list).
+  std::optional<OpenAnomaly> openAnomaly() const;
 
   // Noise for the overlap test when options.noise_nT is 0 (e.g. the background's spread).
   void setNoise(double noise_nT) { noise_nT_ = noise_nT; }
@@ -104,7 +138,10 @@ class TargetSeparator {
     std::string unresolved;  // reason when the anomaly had no stable cluster
     std::string cross;       // another target of its anomaly contributing (closeAnomaly)
     std::size_t near = 0;    // samples near it (before thinning)
+    bool pair = false;       // one of a jointly fitted pair: not refitted alone
   };
+  // Replaces targets[k] by the two dipoles of a joint fit when it is clearly better.
+  void tryPair(std::vector<SurveyTarget>& targets, std::size_t k);
   std::vector<SurveyTarget> closeAnomaly();
   void assess(SurveyTarget& t, const std::vector<ArrayObservation>& window,
               const std::vector<FitVector>& starts, FitRecord& record);
