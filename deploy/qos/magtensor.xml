@@ -24,7 +24,8 @@
            SIGSTOPped reader stalled every other reader of the same writer for 1 s, several
            times (tests/multiprocess: frozen_tensor_reader); 50 ms keeps that under one
            sample period at 10 Hz. Listeners wake every third of it (~17 ms) to prove they
-           are alive. -->
+           are alive: an idle magtensor-compensation used 17 ms of CPU per 10 s with it, 5 ms
+           with Fast DDS's built-in transports (0.2 % of a core; issue 8 notes). -->
       <transport_descriptor>
         <transport_id>magtensor_loopback_shm</transport_id>
         <type>SHM</type>
@@ -265,7 +266,7 @@
       </times>
     </data_writer>
 
-    <!-- Raw array samples, navigation and truth at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. -->
+    <!-- Raw array samples, navigation and truth at 1 kHz. RELIABLE, KEEP_LAST 2000: 2 s of samples (a short outage is repaired from the history; a longer one shows as lost samples, counted and logged by the reader; 2 s, not 10 s as at the lower rates, keeps a writer's history near 1 MB). Deadline 2.5 ms = 2.5 sample periods. Its price at this rate: Fast DDS 2.9 restarts the deadline timer of every writer and reader on each sample, about one wake-up of the participant's event thread per sample per endpoint (the benchmark's bare relay at 1 kHz over shared memory, without the deadline: 5624 instead of 8520 event-thread wake-ups for 3000 samples, 15 to 25 % less CPU; measured for issue 8 on a shared 2-core VM); kept, because a stalled 1 kHz stream must be reported like the slower ones. -->
     <data_writer profile_name="sensor_1khz">
       <topic>
         <historyQos>
@@ -386,6 +387,41 @@
       <!-- Heartbeat every 0.1 s (default 3 s): a TRANSIENT_LOCAL reader that matches later is
            served at the next heartbeat, so an operator console joining late receives the recent estimates within about a tenth
            of a second (measured by tests/interop, 3 s with the default). -->
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <!-- Target list (issue 12): one instance per target (key array_id + target_id), rewritten
+         while its anomaly is open and when it closes. RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1
+         per instance: a reader joining late receives every listed target's latest state. -->
+    <data_writer profile_name="target">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <!-- Fast DDS allows 10 instances by default: one per target, so room for a long survey's
+             list (4096 targets), one sample each (only the latest state of a target matters). -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <!-- Heartbeat every 0.1 s as for target_estimate: a late joiner has the list at once. -->
       <times>
         <heartbeatPeriod>
           <sec>0</sec>
@@ -619,6 +655,32 @@
           <kind>KEEP_LAST</kind>
           <depth>16</depth>
         </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Target list (issue 12): see the data_writer profile of the same name. -->
+    <data_reader profile_name="target">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <!-- Fast DDS allows 10 instances by default: one per target, so room for a long survey's
+             list (4096 targets), one sample each (only the latest state of a target matters). -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>4096</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
