@@ -8,7 +8,6 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
-#include <sstream>
 
 #include "calibrationPubSubTypes.h"
 #include "magtensor/dds/config.hpp"
@@ -26,6 +25,7 @@
 #include "tensorPubSubTypes.h"
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 namespace magtensor {
 using namespace std::chrono_literals;
@@ -33,27 +33,16 @@ namespace m = magtensor::msg;
 
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string str(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    o += c;
-  }
-  return o + "\"";
-}
-std::string scoreJson(const CompensationScore& s, std::size_t samples) {
-  std::ostringstream o;
-  o << "{\"samples\":" << samples << ",\"rms_before_nT_per_m\":" << num(s.before.total)
-    << ",\"rms_after_nT_per_m\":" << num(s.after.total) << ",\"residual_percent\":" << num(s.residual_percent)
-    << ",\"compensated_eq32_percent\":" << num(s.compensated_eq32_percent) << "}";
-  return o.str();
+using Json = nlohmann::ordered_json;  // keeps the summary's field order
+
+// Non-finite figures (no samples to score, no estimate in range) are null in the summary.
+Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json scoreJson(const CompensationScore& s, std::size_t samples) {
+  return Json{{"samples", samples},
+              {"rms_before_nT_per_m", num(s.before.total)},
+              {"rms_after_nT_per_m", num(s.after.total)},
+              {"residual_percent", num(s.residual_percent)},
+              {"compensated_eq32_percent", num(s.compensated_eq32_percent)}};
 }
 
 }  // namespace
@@ -177,56 +166,58 @@ int run(int argc, char** argv) {
     if (!out) throw std::runtime_error("cannot write '" + *out_file + "'");
   }
   const auto seq = rec.sequences(expected);
-  std::ostringstream js;
-  js << "{\"met\":" << (met ? "true" : "false") << ",\"tensors\":" << rec.tensors().size()
-     << ",\"expected\":" << expected << ",\"distinct_sequences\":" << seq.distinct << ",\"missing\":" << seq.missing
-     << ",\"duplicates\":" << seq.duplicates << ",\"gaps\":" << rec.gaps()
-     << ",\"missing_in_gaps\":" << rec.missingInGaps() << ",\"counted_with_min_version\":" << rec.distinctSequences()
-     << ",\"versions\":{";
-  bool first = true;
-  for (const auto& [v, n] : rec.versions()) {
-    js << (first ? "" : ",") << "\"" << v << "\":" << n;
-    first = false;
-  }
-  js << "},\"calibrations\":[";
-  first = true;
+  Json js;
+  js["met"] = met;
+  js["tensors"] = rec.tensors().size();
+  js["expected"] = expected;
+  js["distinct_sequences"] = seq.distinct;
+  js["missing"] = seq.missing;
+  js["duplicates"] = seq.duplicates;
+  js["gaps"] = rec.gaps();
+  js["missing_in_gaps"] = rec.missingInGaps();
+  js["counted_with_min_version"] = rec.distinctSequences();
+  Json versions = Json::object();
+  for (const auto& [v, n] : rec.versions()) versions[std::to_string(v)] = n;
+  js["versions"] = versions;
+  Json cals = Json::array();
   for (const auto& [v, rc] : rec.calibrations()) {
     const auto& c = rc.calibration;
-    js << (first ? "" : ",") << "{\"version\":" << v << ",\"method\":" << str(c.method)
-       << ",\"identifier\":" << str(rc.identifier) << ",\"kind\":" << str(toString(c.kind)) << ",\"rank\":" << c.rank
-       << ",\"parameter_count\":" << c.parameter_count << ",\"undetermined\":" << c.undetermined.size()
-       << ",\"pinning\":" << str(c.pinning) << ",\"residual_rms\":" << num(c.residual_rms)
-       << ",\"samples_used\":" << c.samples_used << ",\"solver_status\":" << str(c.solver_status)
-       << ",\"iterations\":" << c.iterations << ",\"wall_ms\":" << num(c.wall_ms);
-    // Exact parameters (17 digits): what the tests look for in packet captures.
-    char buf[32];
-    js << ",\"e\":[";
-    for (int i = 0; i < 27; ++i) {
-      std::snprintf(buf, sizeof buf, "%.17g", c.ef.E(i / 9, i % 9));
-      js << (i ? "," : "") << buf;
-    }
-    js << "],\"f\":[";
-    for (int i = 0; i < 9; ++i) {
-      std::snprintf(buf, sizeof buf, "%.17g", c.ef.F(i / 3, i % 3));
-      js << (i ? "," : "") << buf;
-    }
-    js << "]}";
-    first = false;
+    // Exact parameters (doubles print round-trip exact): what the tests look for in packet captures.
+    Json e = Json::array(), f = Json::array();
+    for (int i = 0; i < 27; ++i) e.push_back(c.ef.E(i / 9, i % 9));
+    for (int i = 0; i < 9; ++i) f.push_back(c.ef.F(i / 3, i % 3));
+    cals.push_back(Json{{"version", v},
+                        {"method", c.method},
+                        {"identifier", rc.identifier},
+                        {"kind", toString(c.kind)},
+                        {"rank", c.rank},
+                        {"parameter_count", c.parameter_count},
+                        {"undetermined", c.undetermined.size()},
+                        {"pinning", c.pinning},
+                        {"residual_rms", num(c.residual_rms)},
+                        {"samples_used", c.samples_used},
+                        {"solver_status", c.solver_status},
+                        {"iterations", c.iterations},
+                        {"wall_ms", num(c.wall_ms)},
+                        {"e", e},
+                        {"f", f}});
   }
-  js << "]";
+  js["calibrations"] = cals;
   if (scenario) {
     const auto vr = rec.verify(*scenario, samples);
-    js << ",\"verify\":{\"checked\":" << vr.checked << ",\"unverifiable\":" << vr.unverifiable
-       << ",\"max_abs_diff_compensated_nT_per_m\":" << num(vr.max_abs_diff_compensated)
-       << ",\"max_abs_diff_raw_nT_per_m\":" << num(vr.max_abs_diff_raw) << "}";
+    js["verify"] = Json{{"checked", vr.checked},
+                        {"unverifiable", vr.unverifiable},
+                        {"max_abs_diff_compensated_nT_per_m", num(vr.max_abs_diff_compensated)},
+                        {"max_abs_diff_raw_nT_per_m", num(vr.max_abs_diff_raw)}};
     if (!rec.calibrations().empty()) {
       const auto& last = rec.calibrations().rbegin()->second.calibration;
       std::size_t n = 0;
       const auto s = rec.score(*scenario, samples, last.version, n);
-      js << ",\"score\":{\"version\":" << last.version << ",\"method\":" << str(last.method)
-         << ",\"dds\":" << scoreJson(s, n)
-         << ",\"offline\":" << scoreJson(scoreCalibration(last, *scenario, samples), scenario->evaluation.score.count)
-         << "}";
+      js["score"] = Json{{"version", last.version},
+                         {"method", last.method},
+                         {"dds", scoreJson(s, n)},
+                         {"offline", scoreJson(scoreCalibration(last, *scenario, samples),
+                                               scenario->evaluation.score.count)}};
     }
   }
   if (scenario && !scenario->environment.dipoles.empty()) {
@@ -246,13 +237,14 @@ int run(int argc, char** argv) {
       std::sort(v.begin(), v.end());
       return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
     };
-    js << ",\"localisation\":{\"estimates\":" << estimates.size() << ",\"within_60m\":" << pos_err.size()
-       << ",\"median_position_error_percent_of_range\":" << num(median(pos_err))
-       << ",\"median_moment_error_percent\":" << num(median(mom_err)) << "}";
+    js["localisation"] = Json{{"estimates", estimates.size()},
+                              {"within_60m", pos_err.size()},
+                              {"median_position_error_percent_of_range", num(median(pos_err))},
+                              {"median_moment_error_percent", num(median(mom_err))}};
   }
-  if (out_file) js << ",\"out\":" << str(*out_file);
-  js << "}";
-  std::cout << js.str() << std::endl;
+  if (out_file) js["out"] = *out_file;
+  // Strings from DDS (identifier, method) need not be UTF-8: replace, never throw.
+  std::cout << js.dump(-1, ' ', false, Json::error_handler_t::replace) << std::endl;
   return met ? 0 : 3;
 }
 

@@ -4,7 +4,8 @@ magtensor_add_gtest(calibration_check_test SOURCES calibration_check_test.cpp
 magtensor_add_gtest(input_hardening_test SOURCES input_hardening_test.cpp
   LIBS magtensor_acquisition_logic magtensor_compensation_logic LABELS security)
 add_executable(magtensor-test-inject inject_main.cpp)
-target_link_libraries(magtensor-test-inject PRIVATE magtensor_dds)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(magtensor-test-inject PRIVATE magtensor_dds nlohmann_json::nlohmann_json)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(security_cases
   secured_pipeline 171

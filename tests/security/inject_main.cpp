@@ -8,6 +8,8 @@
 #include <limits>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "calibrationPubSubTypes.h"
 #include "magtensor/core/calibration_check.hpp"
 #include "magtensor/dds/config.hpp"
@@ -71,7 +73,7 @@ int injectMain(int argc, char** argv) {
       w.waitForAcknowledgments(std::chrono::milliseconds(3000));
     }
     dds::infoLog("injected").kv("what", what).kv("matched", matched).kv("count", count);
-    std::cout << "{\"matched\":" << matched << "}" << std::endl;
+    std::cout << nlohmann::json{{"matched", matched}}.dump() << std::endl;
     return 0;
   });
 }
