@@ -57,10 +57,10 @@ def main():
         return p
 
     def acquisition(name, readers, *extra):
-        # + 1: magtensor-record reads the raw samples too, so the acquisition also waits for it
-        # (its truth reader then has matched before the first sample: the report needs them all).
+        # readers: --wait-readers per topic; magtensor-record's raw-sample and truth readers are
+        # counted too (the recording and the report need every sample).
         a = start(name, "magtensor-acquisition", "acquisition.xml", "--pace", o.pace, "--wait-readers",
-                  str(readers + 1), *extra)
+                  readers, *extra)
         check(a.wait_exit(run_timeout) == 0, f"{name} failed; log {a.log_path}")
 
     results = []
@@ -84,7 +84,8 @@ def main():
             ident = start(f"identification-{method}", "magtensor-identification", f"identification-{method}.xml")
             ident.wait_log(r"event=identifier_ready", 20)
             print(f"\n[{time.monotonic() - t0:5.1f} s] {method}: calibration run")
-            acquisition(f"acquisition-{method}-calibration", 2, "--truth", "false")  # compensator, identifier
+            # compensator, identifier, record (no truth in a calibration run)
+            acquisition(f"acquisition-{method}-calibration", "raw_sample=3", "--truth", "false")
             m, _ = ident.wait_log(r"event=(calibration_published version=(\d+)|identification_failed)", 60)
             if m.group(2) is None:
                 line = ident.lines[-1]
@@ -103,7 +104,7 @@ def main():
             # identify again; the compensator keeps the calibration it applied.
             check(ident.stop() == 0, f"{ident.name} did not stop cleanly")
             print(f"[{time.monotonic() - t0:5.1f} s] {method}: survey run with calibration version {version}")
-            acquisition(f"acquisition-{method}-survey", 1, "--record", os.path.join(o.out, f"raw-{method}.csv"))
+            acquisition(f"acquisition-{method}-survey", "raw_sample=2,truth=1", "--record", os.path.join(o.out, f"raw-{method}.csv"))
             check(rec.wait_exit(run_timeout) == 0, f"recorder for {method} did not get every tensor; log {rec.log_path}")
             j = rec.json()
             cal = next(c for c in j["calibrations"] if c["version"] == version)
@@ -132,7 +133,8 @@ def main():
                         "--timeout-ms", str(run_timeout * 1000), "--linger-ms", "2000",
                         "--out", os.path.join(o.out, "tensors-localisation-run.csv"))
             rec.wait_log(r"event=tensor_writer_matched", 20)
-            acquisition("acquisition-localisation-run", 2)
+            # raw: compensator, identifier, record; navigation: identifier, localiser; truth: record
+            acquisition("acquisition-localisation-run", "raw_sample=3,navigation=2,truth=1")
             check(rec.wait_exit(run_timeout) == 0, f"localisation-run recorder failed; log {rec.log_path}")
             loc_result = rec.json().get("localisation")
             check(ident.stop() == 0, f"{ident.name} did not stop cleanly")

@@ -1,6 +1,7 @@
 #include "acquisition_node.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 
 #include <fstream>
@@ -18,6 +19,29 @@ namespace magtensor {
 using namespace std::chrono_literals;
 namespace m = magtensor::msg;
 
+std::map<std::string, int> parseReaderWait(const std::string& text) {
+  std::map<std::string, int> out;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto eq = item.find('=');
+    const std::string role = eq == std::string::npos ? "raw_sample" : item.substr(0, eq);
+    const std::string n = eq == std::string::npos ? item : item.substr(eq + 1);
+    if (role != "raw_sample" && role != "navigation" && role != "truth")
+      throw dds::ConfigError("'" + item + "': unknown topic '" + role + "' (raw_sample, navigation, truth)");
+    if (out.count(role)) throw dds::ConfigError("'" + item + "': topic '" + role + "' given twice");
+    char* end = nullptr;
+    const long v = std::strtol(n.c_str(), &end, 10);
+    if (n.empty() || *end != '\0' || v < 0 || v > 1000)
+      throw dds::ConfigError("'" + item + "': reader count must be an integer in 0..1000");
+    out[role] = static_cast<int>(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
 std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char** argv) {
   dds::CommandLine cli("magtensor-acquisition",
                        "Publishes raw array samples, navigation and truth from a scenario simulation,\n"
@@ -30,7 +54,9 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   cli.add("--stream", "SPEC", "stdin, tcp://HOST:PORT or a device/FIFO path (source=stream)",
           [&](const std::string& v) { stream = v; });
   cli.add("--pace", "MODE", "real-time (by sample timestamps) or fast", [&](const std::string& v) { pace = v; });
-  cli.add("--wait-readers", "N", "raw-sample readers to wait for before publishing",
+  cli.add("--wait-readers", "[ROLE=]N[,...]",
+          "readers to wait for before publishing, per topic (raw_sample, navigation,\n"
+          "truth; a bare N counts raw-sample readers), e.g. raw_sample=2,truth=1",
           [&](const std::string& v) { wait_readers = v; });
   cli.add("--reader-wait-ms", "MS", "how long to wait for them (default 10000)",
           [&](const std::string& v) { reader_wait = v; });
@@ -57,7 +83,13 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   c.tag_from_evaluation_plan = xml.boolean(s, "tag_from_evaluation_plan", true);
   if (const auto* p = xml.child(a, "publish", false)) {
     c.publish_truth = xml.boolean(p, "truth", true);
-    c.wait_for_readers = static_cast<int>(xml.integer(p, "wait_for_readers", 0, 0, 1000));
+    if (auto v = xml.attr(p, "wait_for_readers")) {
+      try {
+        c.wait_for_readers = parseReaderWait(*v);
+      } catch (const dds::ConfigError& e) {
+        xml.fail(p, std::string("wait_for_readers ") + e.what());
+      }
+    }
     c.reader_wait_ms = static_cast<int>(xml.integer(p, "reader_wait_ms", 10000, 0, 3600000));
     c.ack_wait_ms = static_cast<int>(xml.integer(p, "ack_wait_ms", 2000, 0, 3600000));
   }
@@ -93,7 +125,13 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
       throw dds::ConfigError(std::string(flag) + " must be an integer in 0.." + std::to_string(static_cast<long>(max)));
     return static_cast<int>(v);
   };
-  if (wait_readers) c.wait_for_readers = count(*wait_readers, "--wait-readers", 1000);
+  if (wait_readers) {
+    try {
+      c.wait_for_readers = parseReaderWait(*wait_readers);
+    } catch (const dds::ConfigError& e) {
+      throw dds::ConfigError(std::string("--wait-readers ") + e.what());
+    }
+  }
   if (reader_wait) c.reader_wait_ms = count(*reader_wait, "--reader-wait-ms", 3600000);
   if (exit_at_end) c.exit_at_end = boolArg("--exit-at-end", *exit_at_end);
   if (truth) c.publish_truth = boolArg("--truth", *truth);
@@ -103,6 +141,10 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
   if (c.source == "scenario" && c.scenario_file.empty()) throw dds::ConfigError("source=scenario needs a scenario file");
   if (c.source == "csv" && c.csv_file.empty()) throw dds::ConfigError("source=csv needs a file");
   if (c.ack_wait_ms < 1) throw dds::ConfigError("ack_wait_ms must be at least 1");
+  if (c.wait_for_readers.count("truth") && c.wait_for_readers.at("truth") > 0 &&
+      !(c.publish_truth && c.source == "scenario"))
+    throw dds::ConfigError("wait for truth readers: the truth topic is published only by source=scenario "
+                           "with truth=true");
   xml.refuseUnread();
   return c;
 }
@@ -201,14 +243,26 @@ int AcquisitionNode::run() {
   if (rate_hz > 0) I.checkProfileFitsRate(rate_hz);
   dds::infoLog("source_opened").kv("source", source->describe()).kv("pace", c.real_time ? "real-time" : "fast");
 
-  if (c.wait_for_readers > 0) {
+  if (!c.wait_for_readers.empty()) {
+    auto matched = [&I](const std::string& role) {
+      if (role == "raw_sample") return I.raw.matched();
+      if (role == "navigation") return I.nav.matched();
+      return I.truth ? I.truth->matched() : 0;
+    };
+    auto all = [&] {
+      for (const auto& [role, n] : c.wait_for_readers)
+        if (matched(role) < n) return false;
+      return true;
+    };
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(c.reader_wait_ms);
-    while (I.raw.matched() < c.wait_for_readers && std::chrono::steady_clock::now() < until)
+    while (!all() && std::chrono::steady_clock::now() < until)
       if (dds::Shutdown::waitFor(20ms)) return 0;
-    if (I.raw.matched() < c.wait_for_readers)
-      dds::warnLog("readers_missing").kv("wanted", c.wait_for_readers).kv("matched", I.raw.matched());
-    else
-      dds::infoLog("readers_matched").kv("matched", I.raw.matched());
+    const bool ok = all();
+    auto log = ok ? dds::infoLog("readers_matched") : dds::warnLog("readers_missing");
+    for (const auto& [role, n] : c.wait_for_readers) {
+      log.kv(role, matched(role));
+      if (!ok) log.kv(role + "_wanted", n);
+    }
   }
   I.status.setState(dds::ComponentState::Running, source->describe());
 

@@ -1,6 +1,7 @@
 #pragma once
 // magtensor-acquisition: reads samples from the configured source and publishes raw array
 // samples, navigation and (when simulating) truth.
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,7 +20,9 @@ struct AcquisitionConfig {
   bool real_time = true;             // pace by sample timestamps; false = as fast as possible
   bool tag_from_evaluation_plan = true;
   bool publish_truth = true;
-  int wait_for_readers = 0;          // raw-sample readers to wait for before the first sample
+  // Readers to wait for before the first sample, per topic role (raw_sample, navigation, truth):
+  // a VOLATILE reader gets only what is written after its writer matched it.
+  std::map<std::string, int> wait_for_readers;
   int reader_wait_ms = 10000;
   int ack_wait_ms = 2000;            // fast pace: longest wait for readers' acknowledgments
   bool exit_at_end = true;
@@ -28,6 +31,10 @@ struct AcquisitionConfig {
   int drain_ms = 5000;               // at the end, wait this long for acknowledgments
   std::string record_file;           // also write every published sample here (text format)
 };
+
+// "N" or "ROLE=N[,ROLE=N...]" (roles raw_sample, navigation, truth; a bare N counts raw-sample
+// readers): what --wait-readers and <publish wait_for_readers=""> take. Throws naming the item.
+std::map<std::string, int> parseReaderWait(const std::string& text);
 
 // Reads --config and the overrides; nullopt when --help was printed.
 std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char** argv);

@@ -12,7 +12,8 @@
          pace: real-time (by sample timestamps) | fast -->
     <source kind="scenario" scenario="../scenarios/paper.xml" pace="real-time"
             tag_from_evaluation_plan="true"/>
-    <!-- wait_for_readers: raw-sample readers (compensation, identification) to wait for;
+    <!-- wait_for_readers: readers to wait for before the first sample, per topic: "N" (raw
+         samples) or "raw_sample=2,navigation=1,truth=1" (components/README.md);
          ack_wait_ms: with pace="fast" only, the longest wait for the readers' acknowledgments
          (every half history); in real time the acquisition never waits for a reader. -->
     <publish truth="true" wait_for_readers="0" reader_wait_ms="10000" ack_wait_ms="2000"/>

@@ -17,7 +17,8 @@
   <component name="compensation" config="../config/compensation.xml"/>
   <component name="identification" config="../config/identification-sensor-level.xml"/>
   <component name="acquisition" config="../config/acquisition.xml">
-    <!-- compensation + identification must see the first sample -->
-    <arg value="--wait-readers"/><arg value="2"/>
+    <!-- compensation + identification must see the first raw sample, identification +
+         localisation the first navigation sample (per-topic counts: components/README.md) -->
+    <arg value="--wait-readers"/><arg value="raw_sample=2,navigation=2"/>
   </component>
 </magtensor_host>

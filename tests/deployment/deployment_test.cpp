@@ -86,7 +86,7 @@ TEST(Manifest, SingleHostRunsEverythingConsumersFirst) {
   EXPECT_NE(cmd.find("--config " + fs::path(kHosts + "../config/acquisition.xml").lexically_normal().string()),
             std::string::npos) << cmd;
   EXPECT_NE(cmd.find("--name acquisition --host vehicle --domain 0"), std::string::npos) << cmd;
-  EXPECT_NE(cmd.find("--wait-readers 2"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find("--wait-readers raw_sample=2,navigation=2"), std::string::npos) << cmd;
   // <arg path=...> is relative to the manifest.
   const std::string rec = joined(m.commandLine(*m.find("recorder")));
   EXPECT_NE(rec.find("--scenario " + fs::path(kHosts + "../scenarios/paper.xml").lexically_normal().string()),

@@ -5,7 +5,8 @@ set(tools_cases
   errors 205
   echo 206
   record_replay 207
-  report 208)
+  report 208
+  wait_readers 215)
 while(tools_cases)
   list(POP_FRONT tools_cases name domain)
   add_test(NAME tools.${name}

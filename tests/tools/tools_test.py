@@ -8,6 +8,8 @@ magtensor-report when given), on loopback in the test's own DDS domain, with the
   record_replay a run recorded (raw samples, navigation, tensors) and replayed into a fresh
                 compensator: the tensors equal the recorded ones; --rate scales the timing; a
                 bad line is reported by file and line and the good lines are still replayed
+  wait_readers  the acquisition's --wait-readers per topic: truth-only and navigation-only
+                readers get every sample from sequence 0
 
 usage: tools_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
@@ -242,14 +244,14 @@ def case_report(s):
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
-                  "--topics", "raw_sample,tensor,truth,calibration,target_estimate")
+                  "--topics", "tensor,truth,calibration,target_estimate")
     loc.wait_log(r"event=tensor_writer_matched", 30)
     ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
-    # Raw-sample readers: compensation, identification and the recorder. The recorder reads raw
-    # samples so that the acquisition waits for it too: its truth reader must not miss the first
-    # samples (a VOLATILE reader gets only what is written after both sides matched).
-    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--wait-readers", "3")
+    # Raw-sample readers: compensation and identification; the recorder's truth reader must not
+    # miss the first samples either (a VOLATILE reader gets only what is written after it matched).
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
+                  "--wait-readers", "raw_sample=2,truth=1")
     ok(acq, acq.wait_exit(120))
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
     n_est = sum(1 for l in loc.lines if "event=target_estimate " in l)
@@ -324,7 +326,31 @@ def case_report(s):
           f"(650 tensors, {len(ests)} estimates); RMS error {m['before'][0]:.3f} -> {m['after'][0]:.4f} nT/m")
 
 
-CASES = {"report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
+def case_wait_readers(s):
+    """--wait-readers per topic: a VOLATILE reader of truth alone and one of navigation alone
+    (nothing reads raw samples) each get every sample from sequence 0 of a fast run, because the
+    acquisition waits for them (raw_sample=0,truth=1,navigation=1) before the first sample."""
+    recs = {}
+    for role in ("truth", "navigation"):
+        r = s.start(f"record-{role}", "magtensor-record", "record.xml", "--out", os.path.join(s.o.work, role),
+                    "--topics", role, "--until", f"{role}=650", "--timeout-ms", "120000")
+        r.wait_log(r"event=record_started", 30)
+        recs[role] = r
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
+                  "--wait-readers", "raw_sample=0,truth=1,navigation=1")
+    m, _ = acq.wait_log(r"event=readers_(matched|missing).*", 30)
+    check(m.group(1) == "matched" and "navigation=1" in m.group(0) and "truth=1" in m.group(0),
+          f"acquisition did not report its truth and navigation readers matched: {m.group(0)}")
+    ok(acq, acq.wait_exit(120))
+    for role, r in recs.items():
+        ok(r, r.wait_exit(60))
+        seqs = [x["sample"]["sequence_number"] for x in read_jsonl(os.path.join(s.o.work, role, role + ".jsonl"))[1]]
+        check(seqs == list(range(650)), f"{role}-only reader got {len(seqs)} samples, first {seqs[:3]}, "
+              f"missing {sorted(set(range(650)) - set(seqs))[:10]}")
+    print("wait_readers: a truth-only and a navigation-only reader each got sequences 0..649 of a fast run")
+
+
+CASES = {"wait_readers": case_wait_readers, "report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
 
 
 def main():

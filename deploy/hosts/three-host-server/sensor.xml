@@ -9,7 +9,8 @@
   </discovery>
   <restart limit="5" window_s="60" backoff_ms="500" backoff_max_ms="8000"/>
   <component name="acquisition" config="../../config/acquisition.xml">
-    <!-- compensation and identification (mission computer) must see the first sample -->
-    <arg value="--wait-readers"/><arg value="2"/>
+    <!-- compensation and identification (mission computer) must see the first sample, raw and
+         navigation; the payload's localiser may join later (per-topic counts: components/README.md) -->
+    <arg value="--wait-readers"/><arg value="raw_sample=2,navigation=1"/>
   </component>
 </magtensor_host>
