@@ -8,7 +8,8 @@ The Fast DDS processes use the interop participant profile (UDPv4 on 127.0.0.1, 
 processes and shared-memory files are cleaned up even on failure (magtensor_launch.py).
 
   cyclone_subscribes  Cyclone reads tensors, calibration, target estimates and status from a
-                      running pipeline: every value equals what magtensor-record (Fast DDS) saw;
+                      running pipeline (a calibration run, then the recorded run): every value
+                      equals what magtensor-record (Fast DDS) saw, every tensor compensated;
                       a late-joining Cyclone reader gets the current calibration within 1 s.
   cyclone_publishes   Cyclone publishes raw samples and navigation of a recorded run; the
                       compensator's tensors equal those of a Fast DDS replay of the same file.
@@ -88,17 +89,41 @@ def case_cyclone_subscribes(s):
     fast_dir = os.path.join(s.o.work, "fastdds")
     cyc_dir = os.path.join(s.o.work, "cyclone")
     os.makedirs(cyc_dir, exist_ok=True)
-    loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
+    comp.wait_log(r"event=state state=running", 30)
+    ident.wait_log(r"event=identifier_ready", 30)
+    # Calibration run first, and the recorded run only once the calibration is applied: in one
+    # fast run the calibration (Ipopt, 0.1-0.9 s here) may come after the last tensor. The
+    # recorded run replays the same samples tagged "survey", so nothing identifies again.
+    run_csv = os.path.join(s.o.work, "run.csv")
+    a1 = s.acquisition("acquisition-calibrate", "--truth", "false", "--record", run_csv,
+                       "--wait-readers", "raw_sample=2,navigation=1")
+    ok(a1, a1.wait_exit(120))
+    version = ident.wait_log(r"event=calibration_published version=(\d+) ", 60)[0].group(1)
+    comp.wait_log(rf"event=calibration_applied version={version} ", 30)
+    survey_csv = os.path.join(s.o.work, "survey.csv")
+    with open(run_csv) as f, open(survey_csv, "w") as out:
+        for line in f.read().splitlines():
+            cols = line.split(",")
+            if line and not line.startswith("#") and not line.startswith("array_id"):
+                cols[3] = "survey"
+            out.write(",".join(cols) + "\n")
+    # The recorded run: the localiser (its background from this run's quiet manoeuvre), the
+    # Fast DDS recorder and the Cyclone subscriber, every match made on both sides first (a
+    # VOLATILE reader gets only what is written after the writer matched it).
+    loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", fast_dir,
                   "--topics", "tensor,calibration,target_estimate,status")
     cyc = s.cyclone("cyclone-sub", "sub", cyc_dir, "650", "3600", "300")
+    loc.wait_log(rf"event=calibration_applied version={version} ", 30)
     loc.wait_log(r"event=tensor_writer_matched", 30)
-    ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
     cyc.wait_log(r"event=tensor_writer_matched", 30)
-    acq = s.acquisition("acquisition", "--wait-readers", "2")
+    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=3 ", 30)  # localiser, recorder, Cyclone
+    loc.wait_log(r"event=reader_matched topic=\S*target_estimate readers=2 ", 30)  # recorder, Cyclone
+    acq = s.acquisition("acquisition", "--source", "csv", "--csv", survey_csv,
+                        "--wait-readers", "raw_sample=2,navigation=2")
     ok(acq, acq.wait_exit(120))
     # The pass ends at sequence 649: the localiser's estimate of its last second closes the run.
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
@@ -134,7 +159,8 @@ def case_cyclone_subscribes(s):
     tensors = read_jsonl(os.path.join(cyc_dir, "tensor.jsonl"))[1]
     seqs = sorted(t["sequence_number"] for t in tensors)
     check(seqs == list(range(650)), "Cyclone's tensors are not sequences 0..649 exactly once")
-    check(any(t["compensated_valid"] for t in tensors), "no compensated tensor crossed")
+    check(all(t["compensated_valid"] and t["calibration_version"] == int(version) for t in tensors),
+          f"not every tensor of the recorded run was compensated with calibration {version}")
     ests = read_jsonl(os.path.join(cyc_dir, "target_estimate.jsonl"))[1]
     check(len(ests) == n_est, f"Cyclone has {len(ests)} target estimates, the localiser logged {n_est}")
     # Status: KEEP_LAST 1 readers keep only the newest of a burst, so each side may lack a few

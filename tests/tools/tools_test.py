@@ -156,8 +156,11 @@ def case_record_replay(s):
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
                   "--topics", "raw_sample,navigation,tensor", "--until", "tensor=650", "--timeout-ms", "120000")
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
+    # Both sides of the tensor match (a VOLATILE reader gets what is written after the writer
+    # matched it); the acquisition waits for its own writers' side.
+    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--truth", "false",
-                  "--wait-readers", "2")  # compensation + record
+                  "--wait-readers", "raw_sample=2,navigation=1")  # compensation + record; record
     ok(acq, acq.wait_exit(120))
     ok(rec, rec.wait_exit(60))
     ok(comp, comp.stop())
@@ -186,6 +189,7 @@ def case_record_replay(s):
         r = s.start(f"record-{name}", "magtensor-record", "record.xml", "--out", out, "--topics", "tensor",
                     "--until", f"tensor={expect_tensors}", "--timeout-ms", "120000")
         r.wait_log(r"event=matched topic=tensor writers=1", 30)
+        comp.wait_log(r"event=reader_matched topic=\S*tensor readers=1 ", 30)
         t0 = time.monotonic()
         args = [os.path.join(s.o.bin, "magtensor-replay"), recording, "--config", os.path.join(s.cfg, "replay.xml"),
                 "--domain", str(s.o.domain), "--participant-profile", "magtensor_participant_loopback",
@@ -248,10 +252,14 @@ def case_report(s):
     loc.wait_log(r"event=tensor_writer_matched", 30)
     ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
-    # Raw-sample readers: compensation and identification; the recorder's truth reader must not
-    # miss the first samples either (a VOLATILE reader gets only what is written after it matched).
+    # Every sample recorded needs both sides of its match: the compensator's tensor writer has
+    # matched the localiser and the recorder, the localiser's estimate writer the recorder, and the
+    # acquisition waits for its raw-sample (compensation, identification), navigation
+    # (identification, localisation) and truth (recorder) readers.
+    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=2 ", 30)
+    loc.wait_log(r"event=reader_matched topic=\S*target_estimate readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
-                  "--wait-readers", "raw_sample=2,truth=1")
+                  "--wait-readers", "raw_sample=2,navigation=2,truth=1")
     ok(acq, acq.wait_exit(120))
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
     n_est = sum(1 for l in loc.lines if "event=target_estimate " in l)

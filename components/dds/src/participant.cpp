@@ -136,9 +136,18 @@ EndpointEvents::EndpointEvents(Participant& p, std::string topic, bool writer)
 
 void EndpointEvents::matched(const fdds::InstanceHandle_t& remote, int change) {
   const rtps::GUID_t g = rtps::iHandle2GUID(remote);
-  std::lock_guard<std::mutex> l(mutex_);
-  if (change > 0) matched_.insert(g);
-  if (change < 0) matched_.erase(g);
+  std::size_t n = 0;
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    if (change > 0) matched_.insert(g);
+    if (change < 0) matched_.erase(g);
+    n = matched_.size();
+  }
+  if (change == 0) return;
+  // Each side of a match is its own event (a VOLATILE sample reaches a reader only once the
+  // writer has matched it): logged so that operators and tests can see and wait for it.
+  infoLog(std::string(writer_ ? "reader" : "writer") + (change > 0 ? "_matched" : "_unmatched"))
+      .kv("topic", topic_).kv(writer_ ? "readers" : "writers", n).kv("remote", participant_.describeRemote(g));
 }
 
 int EndpointEvents::matchedCount() const {
