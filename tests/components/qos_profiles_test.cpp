@@ -90,6 +90,7 @@ struct Resolved {
   std::string reliability, durability, history_kind, liveliness_kind;
   int depth;
   double deadline_s, lease_s, announce_s;
+  int max_instances = 0, max_samples_per_instance = 0, max_samples = 0;
 };
 
 template <class Qos>
@@ -104,6 +105,9 @@ Resolved resolved(const Qos& q) {
   }
   r.history_kind = q.history().kind == fdds::KEEP_LAST_HISTORY_QOS ? "KEEP_LAST" : "KEEP_ALL";
   r.depth = q.history().depth;
+  r.max_instances = q.resource_limits().max_instances;
+  r.max_samples_per_instance = q.resource_limits().max_samples_per_instance;
+  r.max_samples = q.resource_limits().max_samples;
   r.deadline_s = q.deadline().period == eprosima::fastrtps::c_TimeInfinite ? -1 : seconds(q.deadline().period);
   switch (q.liveliness().kind) {
     case fdds::AUTOMATIC_LIVELINESS_QOS: r.liveliness_kind = "AUTOMATIC"; break;
@@ -222,6 +226,34 @@ TEST_F(QosProfiles, LoopbackParticipantProfileUsesOnlyLoopbackTransports) {
   EXPECT_EQ(shm, 1);
 }
 
+// A frozen reader holds a shared-memory writer for healthy_check_timeout_ms per re-check
+// (deploy/qos/magtensor.xml): every participant profile of the file that uses shared memory
+// must use the short explicit check, and none the built-in transports (whose SHM has 1 s).
+// (The deployment profiles use UDPv4 only; the loopback ones shared memory.)
+TEST_F(QosProfiles, EveryParticipantProfileHasTheShortSharedMemoryHealthyCheck) {
+  tinyxml2::XMLDocument doc;
+  const std::string file = std::string(MAGTENSOR_SOURCE_DIR) + "/deploy/qos/magtensor.xml";
+  ASSERT_EQ(doc.LoadFile(file.c_str()), tinyxml2::XML_SUCCESS);
+  std::vector<std::string> names;
+  for (auto* e = doc.RootElement()->FirstChildElement("profiles")->FirstChildElement("participant"); e;
+       e = e->NextSiblingElement("participant"))
+    names.push_back(e->Attribute("profile_name"));
+  ASSERT_GE(names.size(), 5u);
+  int with_shm = 0;
+  for (const auto& name : names) {
+    fdds::DomainParticipantQos q;
+    ASSERT_EQ(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(name, q),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) << name;
+    EXPECT_FALSE(q.transport().use_builtin_transports) << name << ": built-in SHM has the 1 s healthy check";
+    for (const auto& t : q.transport().user_transports)
+      if (auto* m = dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get())) {
+        ++with_shm;
+        EXPECT_EQ(m->healthy_check_timeout_ms(), 50u) << name;
+      }
+  }
+  EXPECT_GE(with_shm, 2) << "magtensor_participant_loopback and _loopback_shm use SHM";
+}
+
 // The issue's requirements on the streams, for every rate the file offers.
 TEST_F(QosProfiles, StreamsAreReliableKeepLastWithDeadlineFromTheRate) {
   int streams = 0;
@@ -269,6 +301,22 @@ TEST_F(QosProfiles, CalibrationIsReliableTransientLocalKeepLastOne) {
     EXPECT_EQ(r.durability, "TRANSIENT_LOCAL");
     EXPECT_EQ(r.history_kind, "KEEP_LAST");
     EXPECT_EQ(r.depth, 1);
+  }
+}
+
+// The target list is one instance per target: Fast DDS's default of 10 instances would refuse
+// the 11th target of a survey (issue 12).
+TEST_F(QosProfiles, TargetListHoldsOneSampleOfEachOfThousandsOfTargets) {
+  for (const char* kind : {"data_writer", "data_reader"}) {
+    SCOPED_TRACE(kind);
+    const Resolved r = find(kind, "target");
+    EXPECT_EQ(r.reliability, "RELIABLE");
+    EXPECT_EQ(r.durability, "TRANSIENT_LOCAL");
+    EXPECT_EQ(r.history_kind, "KEEP_LAST");
+    EXPECT_EQ(r.depth, 1);
+    EXPECT_GE(r.max_instances, 4096);
+    EXPECT_EQ(r.max_samples_per_instance, 1);
+    EXPECT_GE(r.max_samples, r.max_instances * r.max_samples_per_instance);
   }
 }
 

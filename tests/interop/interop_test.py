@@ -114,14 +114,15 @@ def case_cyclone_subscribes(s):
     # VOLATILE reader gets only what is written after the writer matched it).
     loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", fast_dir,
-                  "--topics", "tensor,calibration,target_estimate,status")
+                  "--topics", "tensor,calibration,target_estimate,target,status")
     cyc = s.cyclone("cyclone-sub", "sub", cyc_dir, "650", "3600", "300")
     loc.wait_log(rf"event=calibration_applied version={version} ", 30)
     loc.wait_log(r"event=tensor_writer_matched", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
     cyc.wait_log(r"event=tensor_writer_matched", 30)
-    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=3 ", 30)  # localiser, recorder, Cyclone
-    loc.wait_log(r"event=reader_matched topic=\S*target_estimate readers=2 ", 30)  # recorder, Cyclone
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=3 ", 30)  # localiser, recorder, Cyclone
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target_estimate side=writer readers=2 ", 30)  # recorder, Cyclone
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target side=writer readers=2 ", 30)  # recorder, Cyclone
     acq = s.acquisition("acquisition", "--source", "csv", "--csv", survey_csv,
                         "--wait-readers", "raw_sample=2,navigation=2")
     ok(acq, acq.wait_exit(120))
@@ -172,6 +173,14 @@ def case_cyclone_subscribes(s):
     names = {k[0] for k in common}
     check({"compensation", "identification-sensor-level", "localisation", "acquisition"} <= names,
           f"status of every component expected on both sides, common: {sorted(names)}")
+    # Target list (keyed by array_id + target_id, KEEP_LAST 1 per instance): as for status,
+    # each side may have coalesced a different update; what both have must be identical.
+    ft = {(x["target_id"], x["update_timestamp_ns"]): x for x in read_jsonl(os.path.join(fast_dir, "target.jsonl"))[1]}
+    ct = {(x["target_id"], x["update_timestamp_ns"]): x for x in read_jsonl(os.path.join(cyc_dir, "target.jsonl"))[1]}
+    common_t = set(ft) & set(ct)
+    check(common_t, f"no target list sample on both sides (magtensor-record {len(ft)}, Cyclone {len(ct)})")
+    check(all(ft[k] == ct[k] for k in common_t), "target samples with the same key and update time differ")
+    report.append(f"target {len(common_t)} common, equal")
     # (No share of common samples is asserted: under load the two KEEP_LAST 1 readers drop
     # different samples of a burst; 13 of 17 was seen.)
     report.append(f"status {len(common)} common samples equal ({len(cs)} Cyclone, {len(fs)} Fast DDS)")

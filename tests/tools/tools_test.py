@@ -151,14 +151,14 @@ def case_echo(s):
 
 def case_record_replay(s):
     rec_dir = os.path.join(s.o.work, "recording")
-    comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
+    # --pace fast: a fast replay, so the compensator waits (bounded) for the tensor recorder
+    # instead of overrunning its history when the machine is loaded.
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", "--pace", "fast")
     comp.wait_log(r"event=state state=running", 30)
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
                   "--topics", "raw_sample,navigation,tensor", "--until", "tensor=650", "--timeout-ms", "120000")
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
-    # Both sides of the tensor match (a VOLATILE reader gets what is written after the writer
-    # matched it); the acquisition waits for its own writers' side.
-    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=1 ", 30)
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--truth", "false",
                   "--wait-readers", "raw_sample=2,navigation=1")  # compensation + record; record
     ok(acq, acq.wait_exit(120))
@@ -183,13 +183,16 @@ def case_record_replay(s):
 
     # Replay 1: as fast as acknowledged into a fresh compensator.
     def replay(name, *opts, recording=rec_dir, expect_rc=0, expect_tensors=650, tty=False):
-        comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml")
+        pace = ("--pace", "fast") if "0" == dict(zip(opts[::2], opts[1::2])).get("--rate") else ()
+        comp = s.start(f"compensation-{name}", "magtensor-compensation", "compensation.xml", *pace)
         comp.wait_log(r"event=state state=running", 30)
         out = os.path.join(s.o.work, name)
         r = s.start(f"record-{name}", "magtensor-record", "record.xml", "--out", out, "--topics", "tensor",
                     "--until", f"tensor={expect_tensors}", "--timeout-ms", "120000")
         r.wait_log(r"event=matched topic=tensor writers=1", 30)
-        comp.wait_log(r"event=reader_matched topic=\S*tensor readers=1 ", 30)
+        # The compensator's own view too: a reader can see the writer before the writer sees
+        # it, and what the writer sends before that is never delivered (VOLATILE).
+        comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 30)
         t0 = time.monotonic()
         args = [os.path.join(s.o.bin, "magtensor-replay"), recording, "--config", os.path.join(s.cfg, "replay.xml"),
                 "--domain", str(s.o.domain), "--participant-profile", "magtensor_participant_loopback",
@@ -256,8 +259,8 @@ def case_report(s):
     # matched the localiser and the recorder, the localiser's estimate writer the recorder, and the
     # acquisition waits for its raw-sample (compensation, identification), navigation
     # (identification, localisation) and truth (recorder) readers.
-    comp.wait_log(r"event=reader_matched topic=\S*tensor readers=2 ", 30)
-    loc.wait_log(r"event=reader_matched topic=\S*target_estimate readers=1 ", 30)
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=2 ", 30)
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target_estimate side=writer readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
                   "--wait-readers", "raw_sample=2,navigation=2,truth=1")
     ok(acq, acq.wait_exit(120))
