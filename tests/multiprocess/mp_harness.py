@@ -48,6 +48,16 @@ class Session:
                        "--out", os.path.join(self.work, name + ".csv"), *extra)
         return r
 
+    def writer_sees_recorders(self, comp, n=1, timeout=20):
+        """Waits for the compensator's own side of its match with n recorders: a recorder can
+        see the tensor writer before the writer sees it, and a VOLATILE writer sends nothing to
+        a reader it has not matched (a fast replay then loses its first tensors for it)."""
+        i = 0
+        for _ in range(n):
+            _, i = comp.wait_log(r'event=endpoint_matched topic=magtensor/tensor side=writer readers=\d+ '
+                                 r'remote="[^"]*\(recorder@', timeout, start=i)
+            i += 1
+
     def cleanup(self):
         problems, leftovers = stop_and_clean(self.procs, self.shm_before, self.opts.domain)
         if leftovers and not self.expect_leftovers:
@@ -71,6 +81,7 @@ def case_sequences_and_offline_equality(s):
     ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml")
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     comp.wait_log(r"event=state state=running", 20)
     ident.wait_log(r"event=identifier_ready", 20)
     acq = s.acquisition("acquisition", "--wait-readers", "2")
@@ -113,6 +124,7 @@ def case_vehicle_eddy_offline_equality(s):
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level-eddy.xml")
     rec = s.recorder("recorder", "--timeout-ms", "120000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     comp.wait_log(r"event=state state=running", 20)
     ident.wait_log(r"event=identifier_ready", 20)
     acq = s.acquisition("acquisition", "--scenario", s.scenario, "--wait-readers", "2")
@@ -148,6 +160,7 @@ def case_late_compensator(s):
     check(m.group(1) == version and m.group(2) == "uniform-field", f"compensator applied {m.group(0)}")
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     rec.wait_log(rf"event=calibration_received version={version} ", 20)
     # Identification is done: stop the identifier so the second run is compensated with
     # version 1 throughout (the compensator keeps what it applied).
@@ -193,6 +206,7 @@ def case_identifier_takeover(s):
     # A survey run after the takeover: every tensor uses the new identifier's calibration.
     rec = s.recorder("recorder", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     rec.wait_log(rf"event=calibration_received version={v2} method=sensor-level", 20)
     expect_clean_exit(second, second.stop())
     acq3 = s.acquisition("acquisition-3", "--wait-readers", "1")
@@ -220,6 +234,7 @@ def case_replay_and_stream(s):
     comp.wait_log(r"event=state state=running", 20)
     rec = s.recorder("recorder-csv", "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     acq1 = s.start("acquisition-csv", "magtensor-acquisition", "acquisition.xml", "--source", "csv",
                    "--csv", record, "--pace", "fast", "--wait-readers", "1")
     expect_clean_exit(acq1, acq1.wait_exit(60))
@@ -237,6 +252,7 @@ def case_replay_and_stream(s):
     port = server.getsockname()[1]
     rec2 = s.recorder("recorder-stream", "--timeout-ms", "60000")
     rec2.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp, 2)
     acq2 = s.start("acquisition-stream", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
                    "--stream", f"tcp://127.0.0.1:{port}", "--pace", "fast", "--wait-readers", "1")
     # (--pace fast: the whole file arrives in one burst, far above the 10 Hz profile; a fast
@@ -389,6 +405,7 @@ def case_real_time_pacing(s):
     comp.wait_log(r"event=state state=running", 20)
     rec = s.start("recorder", "magtensor-recorder", "recorder.xml", "--scenario", short, "--timeout-ms", "60000")
     rec.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
                   "--pace", "real-time", "--wait-readers", "1")
     acq.wait_log(r"event=state state=running", 20)
@@ -464,6 +481,7 @@ def case_frozen_tensor_reader(s):
                      "--timeout-ms", "120000", "--out", os.path.join(s.work, "frozen.csv"), *long_lease)
     healthy.wait_log(r"event=tensor_writer_matched", 20)
     frozen.wait_log(r"event=tensor_writer_matched", 20)
+    s.writer_sees_recorders(comp, 2)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--scenario", short,
                   "--pace", "real-time", "--wait-readers", "1", *udp)
     acq.wait_log(r"event=state state=running", 20)
