@@ -322,6 +322,9 @@ void TargetLocaliser::closeTargets(std::vector<TargetListEntry>& entries, std::v
     for (const auto f : fresh)
       close = close || (u.dipole.position - list_[f].dipole.position).norm() <= 2.0 * settings_.joint_radius_m;
     if (close) context.push_back(u);
+    // Out of reach of the new targets: its fit window is no longer kept (bounded memory over
+    // a long survey); its listed values stay and it is still subtracted from neighbours.
+    else separator_.forget(u.id);
   }
   subset = separator_.refineJointly(std::move(subset), 2, context);
   for (std::size_t k = 0; k < near.size(); ++k) {

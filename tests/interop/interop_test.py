@@ -118,6 +118,9 @@ def case_cyclone_subscribes(s):
         disc.append(j["discovery_ms"])
         published = ident.wait_log(r"event=calibration_published version=(\d+) ", 5)[0].group(1)
         check(j["version"] == int(published) and j["method"] == "sensor-level", f"late reader got {j}")
+    # The localiser first: at shutdown it closes the open anomaly and writes the CLOSED target
+    # (and waits for its readers' acknowledgments), which both recorders must then hold.
+    ok(loc, loc.stop(15))
     for p in (rec, cyc):
         ok(p, p.stop(15))
 
@@ -153,6 +156,8 @@ def case_cyclone_subscribes(s):
     common_t = set(ft) & set(ct)
     check(common_t, f"no target list sample on both sides (magtensor-record {len(ft)}, Cyclone {len(ct)})")
     check(all(ft[k] == ct[k] for k in common_t), "target samples with the same key and update time differ")
+    check(any(ft[k]["state"] == "TARGET_CLOSED" and ft[k]["confident"] for k in common_t),
+          "no confident CLOSED target on both sides (the localiser closes the pass's target at shutdown)")
     report.append(f"target {len(common_t)} common, equal")
     # (No share of common samples is asserted: under load the two KEEP_LAST 1 readers drop
     # different samples of a burst; 13 of 17 was seen.)

@@ -116,6 +116,10 @@ class TargetSeparator {
   std::vector<SurveyTarget> refineJointly(std::vector<SurveyTarget> targets, int passes = 2,
                                           const std::vector<SurveyTarget>& context = {});
 
+  // Drops what refineJointly keeps of a target (its fit window): a streaming caller bounds
+  // memory by forgetting targets far from where the vehicle is; they are not refitted again.
+  void forget(std::uint32_t id) { records_.erase(id); }
+
   // The anomaly being collected, if any (streaming: an "open" entry of the list).
   std::optional<OpenAnomaly> openAnomaly() const;
 
