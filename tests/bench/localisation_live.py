@@ -18,15 +18,16 @@ Prints one line of figures; exit 0 when the run was valid, 1 otherwise (with the
 usage: localisation_live.py --bin DIR --source DIR --domain N --work DIR [--samples N]
   --samples: survey samples replayed after the manoeuvre (default 6000 = 60 s, three targets)
 """
-import argparse
 import os
 import re
 import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+from magtensor_launch import Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -125,30 +126,6 @@ def run(opts, procs):
           f"({1e6 * cpu / max(samples, 1):.0f} us per sample); peak RSS {hwm / 1024:.0f} MiB; no queue drop")
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    ap.add_argument("--samples", type=int, default=6000)
-    opts = ap.parse_args()
-    os.makedirs(opts.work, exist_ok=True)
-    before = shm_files()
-    procs, problems = [], []
-    try:
-        run(opts, procs)
-    except LaunchError as e:
-        problems.append(str(e))
-    finally:
-        stop_problems, left = stop_and_clean(procs, before, opts.domain)
-        problems += stop_problems
-        if left:
-            problems.append(f"shared-memory files left behind (removed now): {left}")
-    if problems:
-        print("FAILED: " + "; ".join(problems))
-        sys.exit(1)
-
-
 if __name__ == "__main__":
-    main()
+    sys.exit(mp_harness.run_cases(lambda s: run(s.opts, s.procs),
+                                  extra_args=[(("--samples",), dict(type=int, default=6000))]))

@@ -18,7 +18,6 @@ usage: netns_harness.py CASE --bin DIR --source DIR --work DIR     (root; exit 7
 also:  netns_harness.py demo --bin DIR --source DIR --work DIR [--discovery MODE]
        (the three-host example for a newcomer: runs it, prints what each host did)
 """
-import argparse
 import json
 import os
 import re
@@ -27,8 +26,11 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
 from magtensor_launch import LaunchError as TestFailure, Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 SKIP = 77
 HOSTS = {"sensor": "10.77.0.1", "mission": "10.77.0.2", "payload": "10.77.0.3"}
@@ -137,6 +139,9 @@ class Session:
         self.procs = []
         self.capture = None
         self.cwd = os.getcwd()
+
+    def setup(self):
+        self.net.up()  # inside run_cases: a half-built network is removed too
 
     def launch(self, host, manifest, name=None):
         """magtensor-launch HOST.xml in host's namespace; stdout (the recorder's JSON) kept."""
@@ -542,42 +547,18 @@ def can_make_namespaces():
     return None
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--work", required=True)
-    ap.add_argument("--discovery", default="multicast", choices=["multicast", "unicast", "server"])
-    opts = ap.parse_args()
+def prepare(opts):
     why = can_make_namespaces()
     if why:
         print(f"SKIPPED: multi-host test needs network namespaces: {why}")
         return SKIP
     remove_stale()
-    s = Session(opts)
-    failure = None
-    stop = {"signal": None}
+    return None
 
-    def on_signal(sig, _frame):  # ctest timeout / Ctrl-C: still clean up
-        stop["signal"] = sig
-        raise KeyboardInterrupt
-    signal.signal(signal.SIGTERM, on_signal)
-    try:
-        s.net.up()
-        CASES[opts.case](s)
-    except TestFailure as e:
-        failure = str(e)
-    except KeyboardInterrupt:
-        failure = f"interrupted (signal {stop['signal']})"
-    except Exception as e:  # harness bug: still clean up
-        failure = f"{type(e).__name__}: {e}"
-    problems = s.cleanup()
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
+
+def main():
+    return mp_harness.run_cases(CASES, Session, domain=False, prepare=prepare, extra_args=[
+        (("--discovery",), dict(default="multicast", choices=["multicast", "unicast", "server"]))])
 
 
 if __name__ == "__main__":

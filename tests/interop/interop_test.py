@@ -18,43 +18,33 @@ processes and shared-memory files are cleaned up even on failure (magtensor_laun
 
 usage: interop_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import json
 import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
+from magtensor_launch import LaunchError, Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 INTEROP = "magtensor_participant_interop"
 
 
-class Session:
+class Session(mp_harness.Session):
+    """mp_harness.Session with the interop participant profile and the Cyclone peer."""
+
     def __init__(self, o):
-        self.o = o
-        self.procs = []
-        self.cfg = os.path.join(o.source, "deploy", "config")
-        self.scenario = os.path.join(o.source, "deploy", "scenarios", "paper.xml")
-        os.makedirs(o.work, exist_ok=True)
-        self.shm_before = shm_files()
+        super().__init__(o)
         os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(o.source, "deploy", "cyclonedds", "loopback.xml")
 
     def start(self, name, exe, config, *extra):
-        args = [os.path.join(self.o.bin, exe), "--config", os.path.join(self.cfg, config),
-                "--domain", str(self.o.domain), "--participant-profile", INTEROP, *extra]
-        return self.add(Proc(name, args, self.o.work))
+        return super().start(name, exe, config, "--participant-profile", INTEROP, *extra)
 
     def cyclone(self, name, *args):
         return self.add(Proc(name, [os.path.join(self.o.bin, "magtensor-cyclone-peer"), args[0],
                                     str(self.o.domain), *args[1:]], self.o.work))
-
-    def add(self, p):
-        self.procs.append(p)
-        return p
-
-    def acquisition(self, name, *extra):
-        return self.start(name, "magtensor-acquisition", "acquisition.xml", "--pace", "fast", *extra)
 
 
 def ok(p, rc):
@@ -302,31 +292,5 @@ CASES = {"examples": case_examples,"cyclone_subscribes": case_cyclone_subscribes
          "cyclone_requests": case_cyclone_requests}
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    o = ap.parse_args()
-    s = Session(o)
-    failure = None
-    try:
-        CASES[o.case](s)
-    except LaunchError as e:
-        failure = str(e)
-    except Exception as e:  # a harness bug: still clean up
-        failure = f"{type(e).__name__}: {e}"
-    problems, left = stop_and_clean(s.procs, s.shm_before, o.domain)
-    if left:
-        problems.append(f"shared-memory files left behind (removed now): {left}")
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mp_harness.run_cases(CASES, Session))

@@ -21,7 +21,6 @@ at the configured rate (1 s of source time); the refined estimates within 60 m o
 
 usage: mp_localisation.py --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import errno
 import fcntl
 import os
@@ -32,8 +31,10 @@ import time
 import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+from magtensor_launch import Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 
 def scenario_dipole(path):
@@ -156,30 +157,5 @@ def run(opts, procs):
           f"{med:.3f} % of range, median |m| error {statistics.median(mom_err):.3f} %")
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    opts = ap.parse_args()
-    os.makedirs(opts.work, exist_ok=True)
-    before = shm_files()
-    procs, problems = [], []
-    try:
-        run(opts, procs)
-    except LaunchError as e:
-        problems.append(str(e))
-    finally:
-        # Only this test's domain and the segments its processes mapped (tests run in parallel).
-        stop_problems, left = stop_and_clean(procs, before, opts.domain)
-        problems += stop_problems
-        if left:
-            problems.append(f"shared-memory files left behind (removed now): {left}")
-    if problems:
-        print("FAILED: " + "; ".join(problems))
-        sys.exit(1)
-
-
 if __name__ == "__main__":
-    main()
+    sys.exit(mp_harness.run_cases(lambda s: run(s.opts, s.procs)))

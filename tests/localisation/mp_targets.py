@@ -22,7 +22,6 @@ list as published. Checks on that list:
 
 usage: mp_targets.py --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import json
 import os
 import subprocess
@@ -30,9 +29,11 @@ import sys
 import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
 sys.path.insert(0, HERE)
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+from magtensor_launch import Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 from mp_localisation import feed_paced, open_fifo  # noqa: E402
 
 OVERLAP_BITS = {1: "residual", 2: "disagreement", 4: "neighbour", 8: "unresolved"}
@@ -183,29 +184,5 @@ def run(opts, procs):
           f"{[(t['target_id'], t['overlap_reasons']) for t in extra]}; truth: {'; '.join(found)}")
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    opts = ap.parse_args()
-    os.makedirs(opts.work, exist_ok=True)
-    before = shm_files()
-    procs, problems = [], []
-    try:
-        run(opts, procs)
-    except LaunchError as e:
-        problems.append(str(e))
-    finally:
-        stop_problems, left = stop_and_clean(procs, before, opts.domain)
-        problems += stop_problems
-        if left:
-            problems.append(f"shared-memory files left behind (removed now): {left}")
-    if problems:
-        print("FAILED: " + "; ".join(problems))
-        sys.exit(1)
-
-
 if __name__ == "__main__":
-    main()
+    sys.exit(mp_harness.run_cases(lambda s: run(s.opts, s.procs)))

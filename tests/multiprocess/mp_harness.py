@@ -6,6 +6,10 @@ waits on conditions (log lines, exit codes, the recorder's JSON) with timeouts, 
 cleans up: children are stopped (SIGTERM, then SIGKILL), reaped, and Fast DDS shared-memory
 segments left behind by this test are reported as a failure and removed.
 
+Also the piece the other multi-process harnesses share (tests/interop, tests/tools,
+tests/security, tests/localisation, tests/deployment): `Session` (processes of one test, their
+cleanup) and `run_cases` (the command line, one case, cleanup guaranteed).
+
 usage: mp_harness.py CASE --bin DIR --source DIR --domain N --work DIR
 """
 import argparse
@@ -15,13 +19,17 @@ import signal
 import socket
 import sys
 import time
+import traceback
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
 from magtensor_launch import LaunchError as TestFailure, Proc, check, shm_files, stop_and_clean  # noqa: E402
 
 class Session:
+    """The processes of one test case in its own DDS domain; cleanup() stops them all and
+    removes the Fast DDS shared-memory files they left (a failure unless expected)."""
+
     def __init__(self, opts):
-        self.opts = opts
+        self.opts = self.o = opts
         self.procs = []
         self.bin = opts.bin
         self.src = opts.source
@@ -33,12 +41,17 @@ class Session:
         self.shm_before = shm_files()
         self.expect_leftovers = False  # a case that kills a process on purpose
 
+    def setup(self):
+        """Runs inside run_cases' cleanup guarantee, before the case (a network, ...)."""
+
+    def add(self, p):
+        self.procs.append(p)
+        return p
+
     def start(self, name, exe, config, *extra):
         args = [os.path.join(self.bin, exe), "--config", os.path.join(self.cfg, config),
                 "--domain", self.domain, *extra]
-        p = Proc(name, args, self.work)
-        self.procs.append(p)
-        return p
+        return self.add(Proc(name, args, self.work))
 
     def acquisition(self, name, *extra):
         return self.start(name, "magtensor-acquisition", "acquisition.xml", "--pace", "fast", *extra)
@@ -636,28 +649,66 @@ CASES = {
 }
 
 
-def main():
+class Interrupted(BaseException):
+    """SIGTERM (ctest's timeout, a supervisor): leave the case, still clean up."""
+
+
+def run_cases(cases, make_session=Session, argv=None, domain=True, extra_args=(), prepare=None):
+    """The command line every multi-process harness takes (CASE --bin DIR --source DIR
+    [--domain N] --work DIR, plus extra_args: ((flags...), argparse keywords) pairs; no CASE
+    when `cases` is one function); runs that case with make_session(opts), and whatever
+    happens (a check failing, a harness bug, SIGTERM, Ctrl-C) then runs session.cleanup(),
+    whose problems fail the test too. prepare(opts), if given, runs first and may return an
+    exit code to end with (a skip). Returns the exit code: 0 passed, 1 failed."""
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
+    if callable(cases):
+        cases = {"": cases}
+        ap.set_defaults(case="")
+    else:
+        ap.add_argument("case", choices=sorted(cases))
     ap.add_argument("--bin", required=True)
     ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
+    if domain:
+        ap.add_argument("--domain", type=int, required=True)
     ap.add_argument("--work", required=True)
-    opts = ap.parse_args()
-    s = Session(opts)
+    for flags, kw in extra_args:
+        ap.add_argument(*flags, **kw)
+    opts = ap.parse_args(argv)
+    if prepare is not None:
+        rc = prepare(opts)
+        if rc is not None:
+            return rc
+
+    def on_sigterm(sig, _frame):
+        raise Interrupted(sig)
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
     failure = None
+    s = None
     try:
-        CASES[opts.case](s)
+        s = make_session(opts)
+        s.setup()
+        cases[opts.case](s)
     except TestFailure as e:
         failure = str(e)
-    except Exception as e:  # harness bug: still clean up
+    except (Interrupted, KeyboardInterrupt) as e:
+        failure = f"interrupted ({type(e).__name__} {e})"
+    except Exception as e:  # a harness bug: still clean up
+        traceback.print_exc()
         failure = f"{type(e).__name__}: {e}"
-    problems = s.cleanup()
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the cleanup runs to its end (bounded waits)
+    try:
+        problems = s.cleanup() if s is not None else []
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if failure:
         print("FAILED:", failure)
     for p in problems:
         print("FAILED:", p)
     return 1 if failure or problems else 0
+
+
+def main():
+    return run_cases(CASES)
 
 
 if __name__ == "__main__":

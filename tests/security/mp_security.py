@@ -17,7 +17,6 @@ Cases:
 The harness (tests/multiprocess/mp_harness.py) waits on conditions and cleans up processes and
 shared memory even on failure.
 """
-import argparse
 import json
 import os
 import shutil
@@ -314,33 +313,13 @@ CASES = {"calibration_persisted": case_calibration_persisted, "bad_inputs": case
          "calibration_attacks": case_calibration_attacks}
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    opts = ap.parse_args()
+def make_session(opts):
+    # A fresh work folder (a rerun must not find an earlier run's state files), except inside
+    # the capture case's namespace, where the outer run owns it.
     if os.path.exists(opts.work) and os.environ.get("MAGTENSOR_IN_NETNS") != "1":
         shutil.rmtree(opts.work)
-    s = mp_harness.Session(opts)
-    failure = None
-    try:
-        CASES[opts.case](s)
-    except TestFailure as e:
-        failure = str(e)
-    except Exception as e:  # harness bug: still clean up
-        import traceback
-        traceback.print_exc()
-        failure = f"{type(e).__name__}: {e}"
-    problems = s.cleanup()
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
+    return mp_harness.Session(opts)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mp_harness.run_cases(CASES, make_session))

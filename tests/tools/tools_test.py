@@ -13,7 +13,6 @@ magtensor-report when given), on loopback in the test's own DDS domain, with the
 
 usage: tools_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import json
 import os
 import shlex
@@ -21,24 +20,20 @@ import shutil
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
+from magtensor_launch import Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 
-class Session:
-    def __init__(self, o):
-        self.o = o
-        self.procs = []
-        self.cfg = os.path.join(o.source, "deploy", "config")
-        os.makedirs(o.work, exist_ok=True)
-        self.shm_before = shm_files()
+class Session(mp_harness.Session):
+    """mp_harness.Session whose start() puts a tool's positional argument (TOPIC, DIR) first."""
 
     def start(self, name, exe, config, *extra):
         args = [os.path.join(self.o.bin, exe), *self.positional(extra), "--config", os.path.join(self.cfg, config),
                 "--domain", str(self.o.domain), *self.options(extra)]
-        p = Proc(name, args, self.o.work)
-        self.procs.append(p)
-        return p
+        return self.add(Proc(name, args, self.o.work))
 
     @staticmethod
     def positional(extra):
@@ -49,8 +44,7 @@ class Session:
         return list(extra[1:]) if extra and not extra[0].startswith("-") else list(extra)
 
     def run(self, name, args, timeout=30):
-        p = Proc(name, [os.path.join(self.o.bin, args[0]), *args[1:]], self.o.work)
-        self.procs.append(p)
+        p = self.add(Proc(name, [os.path.join(self.o.bin, args[0]), *args[1:]], self.o.work))
         return p, p.wait_exit(timeout)
 
 
@@ -364,31 +358,5 @@ def case_wait_readers(s):
 CASES = {"wait_readers": case_wait_readers, "report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    o = ap.parse_args()
-    s = Session(o)
-    failure = None
-    try:
-        CASES[o.case](s)
-    except LaunchError as e:
-        failure = str(e)
-    except Exception as e:  # a harness bug: still clean up
-        failure = f"{type(e).__name__}: {e}"
-    problems, left = stop_and_clean(s.procs, s.shm_before, o.domain)
-    if left:
-        problems.append(f"shared-memory files left behind (removed now): {left}")
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mp_harness.run_cases(CASES, Session))
