@@ -8,7 +8,8 @@ The Fast DDS processes use the interop participant profile (UDPv4 on 127.0.0.1, 
 processes and shared-memory files are cleaned up even on failure (magtensor_launch.py).
 
   cyclone_subscribes  Cyclone reads tensors, calibration, target estimates and status from a
-                      running pipeline: every value equals what magtensor-record (Fast DDS) saw;
+                      running pipeline (a calibration run, then the recorded run): every value
+                      equals what magtensor-record (Fast DDS) saw, every tensor compensated;
                       a late-joining Cyclone reader gets the current calibration within 1 s.
   cyclone_publishes   Cyclone publishes raw samples and navigation of a recorded run; the
                       compensator's tensors equal those of a Fast DDS replay of the same file.
@@ -17,43 +18,33 @@ processes and shared-memory files are cleaned up even on failure (magtensor_laun
 
 usage: interop_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import json
 import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
+from magtensor_launch import LaunchError, Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 INTEROP = "magtensor_participant_interop"
 
 
-class Session:
+class Session(mp_harness.Session):
+    """mp_harness.Session with the interop participant profile and the Cyclone peer."""
+
     def __init__(self, o):
-        self.o = o
-        self.procs = []
-        self.cfg = os.path.join(o.source, "deploy", "config")
-        self.scenario = os.path.join(o.source, "deploy", "scenarios", "paper.xml")
-        os.makedirs(o.work, exist_ok=True)
-        self.shm_before = shm_files()
+        super().__init__(o)
         os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(o.source, "deploy", "cyclonedds", "loopback.xml")
 
     def start(self, name, exe, config, *extra):
-        args = [os.path.join(self.o.bin, exe), "--config", os.path.join(self.cfg, config),
-                "--domain", str(self.o.domain), "--participant-profile", INTEROP, *extra]
-        return self.add(Proc(name, args, self.o.work))
+        return super().start(name, exe, config, "--participant-profile", INTEROP, *extra)
 
     def cyclone(self, name, *args):
         return self.add(Proc(name, [os.path.join(self.o.bin, "magtensor-cyclone-peer"), args[0],
                                     str(self.o.domain), *args[1:]], self.o.work))
-
-    def add(self, p):
-        self.procs.append(p)
-        return p
-
-    def acquisition(self, name, *extra):
-        return self.start(name, "magtensor-acquisition", "acquisition.xml", "--pace", "fast", *extra)
 
 
 def ok(p, rc):
@@ -88,17 +79,42 @@ def case_cyclone_subscribes(s):
     fast_dir = os.path.join(s.o.work, "fastdds")
     cyc_dir = os.path.join(s.o.work, "cyclone")
     os.makedirs(cyc_dir, exist_ok=True)
-    loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
+    comp.wait_log(r"event=state state=running", 30)
+    ident.wait_log(r"event=identifier_ready", 30)
+    # Calibration run first, and the recorded run only once the calibration is applied: in one
+    # fast run the calibration (Ipopt, 0.1-0.9 s here) may come after the last tensor. The
+    # recorded run replays the same samples tagged "survey", so nothing identifies again.
+    run_csv = os.path.join(s.o.work, "run.csv")
+    a1 = s.acquisition("acquisition-calibrate", "--truth", "false", "--record", run_csv,
+                       "--wait-readers", "raw_sample=2,navigation=1")
+    ok(a1, a1.wait_exit(120))
+    version = ident.wait_log(r"event=calibration_published version=(\d+) ", 60)[0].group(1)
+    comp.wait_log(rf"event=calibration_applied version={version} ", 30)
+    survey_csv = os.path.join(s.o.work, "survey.csv")
+    with open(run_csv) as f, open(survey_csv, "w") as out:
+        for line in f.read().splitlines():
+            cols = line.split(",")
+            if line and not line.startswith("#") and not line.startswith("array_id"):
+                cols[3] = "survey"
+            out.write(",".join(cols) + "\n")
+    # The recorded run: the localiser (its background from this run's quiet manoeuvre), the
+    # Fast DDS recorder and the Cyclone subscriber, every match made on both sides first (a
+    # VOLATILE reader gets only what is written after the writer matched it).
+    loc = s.start("localisation", "magtensor-localisation", "localisation.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", fast_dir,
                   "--topics", "tensor,calibration,target_estimate,target,status")
     cyc = s.cyclone("cyclone-sub", "sub", cyc_dir, "650", "3600", "300")
+    loc.wait_log(rf"event=calibration_applied version={version} ", 30)
     loc.wait_log(r"event=tensor_writer_matched", 30)
-    ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
     cyc.wait_log(r"event=tensor_writer_matched", 30)
-    acq = s.acquisition("acquisition", "--wait-readers", "2")
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=3 ", 30)  # localiser, recorder, Cyclone
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target_estimate side=writer readers=2 ", 30)  # recorder, Cyclone
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target side=writer readers=2 ", 30)  # recorder, Cyclone
+    acq = s.acquisition("acquisition", "--source", "csv", "--csv", survey_csv,
+                        "--wait-readers", "raw_sample=2,navigation=2")
     ok(acq, acq.wait_exit(120))
     # The pass ends at sequence 649: the localiser's estimate of its last second closes the run.
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
@@ -118,6 +134,9 @@ def case_cyclone_subscribes(s):
         disc.append(j["discovery_ms"])
         published = ident.wait_log(r"event=calibration_published version=(\d+) ", 5)[0].group(1)
         check(j["version"] == int(published) and j["method"] == "sensor-level", f"late reader got {j}")
+    # The localiser first: at shutdown it closes the open anomaly and writes the CLOSED target
+    # (and waits for its readers' acknowledgments), which both recorders must then hold.
+    ok(loc, loc.stop(15))
     for p in (rec, cyc):
         ok(p, p.stop(15))
 
@@ -134,7 +153,8 @@ def case_cyclone_subscribes(s):
     tensors = read_jsonl(os.path.join(cyc_dir, "tensor.jsonl"))[1]
     seqs = sorted(t["sequence_number"] for t in tensors)
     check(seqs == list(range(650)), "Cyclone's tensors are not sequences 0..649 exactly once")
-    check(any(t["compensated_valid"] for t in tensors), "no compensated tensor crossed")
+    check(all(t["compensated_valid"] and t["calibration_version"] == int(version) for t in tensors),
+          f"not every tensor of the recorded run was compensated with calibration {version}")
     ests = read_jsonl(os.path.join(cyc_dir, "target_estimate.jsonl"))[1]
     check(len(ests) == n_est, f"Cyclone has {len(ests)} target estimates, the localiser logged {n_est}")
     # Status: KEEP_LAST 1 readers keep only the newest of a burst, so each side may lack a few
@@ -153,6 +173,8 @@ def case_cyclone_subscribes(s):
     common_t = set(ft) & set(ct)
     check(common_t, f"no target list sample on both sides (magtensor-record {len(ft)}, Cyclone {len(ct)})")
     check(all(ft[k] == ct[k] for k in common_t), "target samples with the same key and update time differ")
+    check(any(ft[k]["state"] == "TARGET_CLOSED" and ft[k]["confident"] for k in common_t),
+          "no confident CLOSED target on both sides (the localiser closes the pass's target at shutdown)")
     report.append(f"target {len(common_t)} common, equal")
     # (No share of common samples is asserted: under load the two KEEP_LAST 1 readers drop
     # different samples of a burst; 13 of 17 was seen.)
@@ -275,31 +297,5 @@ CASES = {"examples": case_examples,"cyclone_subscribes": case_cyclone_subscribes
          "cyclone_requests": case_cyclone_requests}
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    o = ap.parse_args()
-    s = Session(o)
-    failure = None
-    try:
-        CASES[o.case](s)
-    except LaunchError as e:
-        failure = str(e)
-    except Exception as e:  # a harness bug: still clean up
-        failure = f"{type(e).__name__}: {e}"
-    problems, left = stop_and_clean(s.procs, s.shm_before, o.domain)
-    if left:
-        problems.append(f"shared-memory files left behind (removed now): {left}")
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mp_harness.run_cases(CASES, Session))

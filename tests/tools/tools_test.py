@@ -8,10 +8,11 @@ magtensor-report when given), on loopback in the test's own DDS domain, with the
   record_replay a run recorded (raw samples, navigation, tensors) and replayed into a fresh
                 compensator: the tensors equal the recorded ones; --rate scales the timing; a
                 bad line is reported by file and line and the good lines are still replayed
+  wait_readers  the acquisition's --wait-readers per topic: truth-only and navigation-only
+                readers get every sample from sequence 0
 
 usage: tools_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
-import argparse
 import json
 import os
 import shlex
@@ -19,24 +20,20 @@ import shutil
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "components", "tools"))
-from magtensor_launch import LaunchError, Proc, check, shm_files, stop_and_clean  # noqa: E402
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
+from magtensor_launch import Proc, check  # noqa: E402
+import mp_harness  # noqa: E402
 
 
-class Session:
-    def __init__(self, o):
-        self.o = o
-        self.procs = []
-        self.cfg = os.path.join(o.source, "deploy", "config")
-        os.makedirs(o.work, exist_ok=True)
-        self.shm_before = shm_files()
+class Session(mp_harness.Session):
+    """mp_harness.Session whose start() puts a tool's positional argument (TOPIC, DIR) first."""
 
     def start(self, name, exe, config, *extra):
         args = [os.path.join(self.o.bin, exe), *self.positional(extra), "--config", os.path.join(self.cfg, config),
                 "--domain", str(self.o.domain), *self.options(extra)]
-        p = Proc(name, args, self.o.work)
-        self.procs.append(p)
-        return p
+        return self.add(Proc(name, args, self.o.work))
 
     @staticmethod
     def positional(extra):
@@ -47,8 +44,7 @@ class Session:
         return list(extra[1:]) if extra and not extra[0].startswith("-") else list(extra)
 
     def run(self, name, args, timeout=30):
-        p = Proc(name, [os.path.join(self.o.bin, args[0]), *args[1:]], self.o.work)
-        self.procs.append(p)
+        p = self.add(Proc(name, [os.path.join(self.o.bin, args[0]), *args[1:]], self.o.work))
         return p, p.wait_exit(timeout)
 
 
@@ -158,7 +154,7 @@ def case_record_replay(s):
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
     comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=1 ", 30)
     acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--truth", "false",
-                  "--wait-readers", "2")  # compensation + record
+                  "--wait-readers", "raw_sample=2,navigation=1")  # compensation + record; record
     ok(acq, acq.wait_exit(120))
     ok(rec, rec.wait_exit(60))
     ok(comp, comp.stop())
@@ -249,14 +245,18 @@ def case_report(s):
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     ident = s.start("identification", "magtensor-identification", "identification-sensor-level.xml")
     rec = s.start("record", "magtensor-record", "record.xml", "--out", rec_dir,
-                  "--topics", "raw_sample,tensor,truth,calibration,target_estimate")
+                  "--topics", "tensor,truth,calibration,target_estimate")
     loc.wait_log(r"event=tensor_writer_matched", 30)
     ident.wait_log(r"event=identifier_ready", 30)
     rec.wait_log(r"event=matched topic=tensor writers=1", 30)
-    # Raw-sample readers: compensation, identification and the recorder. The recorder reads raw
-    # samples so that the acquisition waits for it too: its truth reader must not miss the first
-    # samples (a VOLATILE reader gets only what is written after both sides matched).
-    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--wait-readers", "3")
+    # Every sample recorded needs both sides of its match: the compensator's tensor writer has
+    # matched the localiser and the recorder, the localiser's estimate writer the recorder, and the
+    # acquisition waits for its raw-sample (compensation, identification), navigation
+    # (identification, localisation) and truth (recorder) readers.
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/tensor side=writer readers=2 ", 30)
+    loc.wait_log(r"event=endpoint_matched topic=magtensor/target_estimate side=writer readers=1 ", 30)
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
+                  "--wait-readers", "raw_sample=2,navigation=2,truth=1")
     ok(acq, acq.wait_exit(120))
     loc.wait_log(r"event=target_estimate .* last_sequence=6[4-9]\d", 60)
     n_est = sum(1 for l in loc.lines if "event=target_estimate " in l)
@@ -331,34 +331,32 @@ def case_report(s):
           f"(650 tensors, {len(ests)} estimates); RMS error {m['before'][0]:.3f} -> {m['after'][0]:.4f} nT/m")
 
 
-CASES = {"report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
+def case_wait_readers(s):
+    """--wait-readers per topic: a VOLATILE reader of truth alone and one of navigation alone
+    (nothing reads raw samples) each get every sample from sequence 0 of a fast run, because the
+    acquisition waits for them (raw_sample=0,truth=1,navigation=1) before the first sample."""
+    recs = {}
+    for role in ("truth", "navigation"):
+        r = s.start(f"record-{role}", "magtensor-record", "record.xml", "--out", os.path.join(s.o.work, role),
+                    "--topics", role, "--until", f"{role}=650", "--timeout-ms", "120000")
+        r.wait_log(r"event=record_started", 30)
+        recs[role] = r
+    acq = s.start("acquisition", "magtensor-acquisition", "acquisition.xml", "--pace", "fast",
+                  "--wait-readers", "raw_sample=0,truth=1,navigation=1")
+    m, _ = acq.wait_log(r"event=readers_(matched|missing).*", 30)
+    check(m.group(1) == "matched" and "navigation=1" in m.group(0) and "truth=1" in m.group(0),
+          f"acquisition did not report its truth and navigation readers matched: {m.group(0)}")
+    ok(acq, acq.wait_exit(120))
+    for role, r in recs.items():
+        ok(r, r.wait_exit(60))
+        seqs = [x["sample"]["sequence_number"] for x in read_jsonl(os.path.join(s.o.work, role, role + ".jsonl"))[1]]
+        check(seqs == list(range(650)), f"{role}-only reader got {len(seqs)} samples, first {seqs[:3]}, "
+              f"missing {sorted(set(range(650)) - set(seqs))[:10]}")
+    print("wait_readers: a truth-only and a navigation-only reader each got sequences 0..649 of a fast run")
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=sorted(CASES))
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--domain", type=int, required=True)
-    ap.add_argument("--work", required=True)
-    o = ap.parse_args()
-    s = Session(o)
-    failure = None
-    try:
-        CASES[o.case](s)
-    except LaunchError as e:
-        failure = str(e)
-    except Exception as e:  # a harness bug: still clean up
-        failure = f"{type(e).__name__}: {e}"
-    problems, left = stop_and_clean(s.procs, s.shm_before, o.domain)
-    if left:
-        problems.append(f"shared-memory files left behind (removed now): {left}")
-    if failure:
-        print("FAILED:", failure)
-    for p in problems:
-        print("FAILED:", p)
-    return 1 if failure or problems else 0
+CASES = {"wait_readers": case_wait_readers, "report": case_report, "errors": case_errors, "echo": case_echo, "record_replay": case_record_replay}
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mp_harness.run_cases(CASES, Session))
