@@ -67,6 +67,11 @@ def pipeline(s, sec, profile=None, recorder_extra=()):
     rec.wait_log(r"event=tensor_writer_matched", 40)
     comp.wait_log(r"event=state state=running", 40)
     ident.wait_log(r"event=identifier_ready", 40)
+    # Both sides of the matches the run depends on (secured discovery is slow on a loaded host):
+    # the compensator's tensor writer sees the recorder, and its calibration reader sees the
+    # identifier's writer — otherwise a fast replay can end before the calibration arrives.
+    s.writer_sees_recorders(comp, timeout=120)
+    comp.wait_log(r"event=endpoint_matched topic=magtensor/calibration side=reader writers=\d+", 120)
     return comp, ident, rec
 
 
