@@ -81,26 +81,24 @@ def feed_paced(feed, rows, loc, chunk=40):
         feed.flush()
 
 
-def run(opts, procs):
-    cfg = os.path.join(opts.source, "deploy", "config")
-    scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
-
-    def start(name, exe, config, *extra):
-        p = Proc(name, [os.path.join(opts.bin, exe), "--config", os.path.join(cfg, config),
-                        "--domain", str(opts.domain), *extra], opts.work)
-        procs.append(p)
-        return p
-
-    # The scenario as CSV lines (no reader exists yet: nothing is received by anyone).
-    csv_path = os.path.join(opts.work, "paper.csv")
-    rec = start("record", "magtensor-acquisition", "acquisition.xml", "--pace", "fast", "--record", csv_path)
-    check(rec.wait_exit(120) == 0, f"recording the scenario failed; log: {rec.log_path}")
+def record_rows(start, name, csv_path, timeout, *extra):
+    """The scenario recorded as CSV by an acquisition (started before any reader exists, so
+    nobody receives it): its sample lines and the index of the first one after the manoeuvre."""
+    rec = start(name, "magtensor-acquisition", "acquisition.xml", *extra, "--pace", "fast", "--record", csv_path)
+    check(rec.wait_exit(timeout) == 0, f"recording the scenario failed; log: {rec.log_path}")
     with open(csv_path) as f:
         rows = [l for l in f if l.strip() and not l.startswith(("#", "array_id", "phase"))]
     phases = [r.split(",")[3] for r in rows]
     first_pass = next((i for i, ph in enumerate(phases) if ph != "calibration_manoeuvre"), None)
     check(first_pass is not None and first_pass >= 100, f"{csv_path}: no manoeuvre followed by a pass")
+    return rows, first_pass
 
+
+def run_on_fifo(opts, start, rows, first_pass, acq_timeout):
+    """Localisation, compensation and a sensor-level identifier, fed `rows` through a FIFO by a
+    stream acquisition: the manoeuvre first, the rest only once the compensator and the
+    localiser applied the calibration. Returns the three processes and the localiser's
+    calibration_applied match."""
     loc = start("localisation", "magtensor-localisation", "localisation.xml", "--log-level", "debug")
     comp = start("compensation", "magtensor-compensation", "compensation.xml")
     ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
@@ -123,7 +121,23 @@ def run(opts, procs):
         feed_paced(feed, rows[first_pass + 1:], loc)
     finally:
         feed.close()
-    check(acq.wait_exit(120) == 0, f"acquisition failed; log: {acq.log_path}")
+    check(acq.wait_exit(acq_timeout) == 0, f"acquisition failed; log: {acq.log_path}")
+    return loc, comp, ident, m
+
+
+def run(opts, procs):
+    cfg = os.path.join(opts.source, "deploy", "config")
+    scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
+
+    def start(name, exe, config, *extra):
+        p = Proc(name, [os.path.join(opts.bin, exe), "--config", os.path.join(cfg, config),
+                        "--domain", str(opts.domain), *extra], opts.work)
+        procs.append(p)
+        return p
+
+    # The scenario as CSV lines (no reader exists yet: nothing is received by anyone).
+    rows, first_pass = record_rows(start, "record", os.path.join(opts.work, "paper.csv"), 120)
+    loc, comp, ident, m = run_on_fifo(opts, start, rows, first_pass, 120)
 
     check(m.group(2) == "sensor-level", f"localiser applied {m.group(0)}")
     check(int(m.group(4)) >= 100, f"too few quiet manoeuvre samples for the background: {m.group(0)}")

@@ -34,7 +34,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
 sys.path.insert(0, HERE)
 from magtensor_launch import Proc, check  # noqa: E402
 import mp_harness  # noqa: E402
-from mp_localisation import feed_paced, open_fifo  # noqa: E402
+from mp_localisation import record_rows, run_on_fifo  # noqa: E402
 
 OVERLAP_BITS = {1: "residual", 2: "disagreement", 4: "neighbour", 8: "unresolved"}
 
@@ -74,37 +74,9 @@ def run(opts, procs):
     offline = json.loads(ev.stdout)["localisation"]["targets"]
     check(len(offline) >= 4, f"offline list has only {len(offline)} entries")
 
-    csv_path = os.path.join(opts.work, "targets.csv")
-    rec = start("record-csv", "magtensor-acquisition", "acquisition.xml", "--scenario", scenario,
-                "--pace", "fast", "--record", csv_path)
-    check(rec.wait_exit(300) == 0, f"recording the scenario failed; log: {rec.log_path}")
-    with open(csv_path) as f:
-        rows = [l for l in f if l.strip() and not l.startswith(("#", "array_id", "phase"))]
-    phases = [r.split(",")[3] for r in rows]
-    first_pass = next((i for i, ph in enumerate(phases) if ph != "calibration_manoeuvre"), None)
-    check(first_pass is not None and first_pass >= 100, f"{csv_path}: no manoeuvre followed by a survey")
-
-    loc = start("localisation", "magtensor-localisation", "localisation.xml", "--log-level", "debug")
-    comp = start("compensation", "magtensor-compensation", "compensation.xml")
-    ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
-    loc.wait_log(r"event=tensor_writer_matched count=1", 30)
-    ident.wait_log(r"event=identifier_ready", 30)
-    fifo = os.path.join(opts.work, "samples.fifo")
-    if os.path.exists(fifo):
-        os.unlink(fifo)
-    os.mkfifo(fifo)
-    acq = start("acquisition", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
-                "--stream", fifo, "--pace", "fast", "--wait-readers", "2", "--exit-at-end", "true")
-    feed = open_fifo(fifo, acq)
-    try:
-        loc.wait_log(r"event=navigation_writer_matched count=1", 30)
-        feed_paced(feed, rows[:first_pass + 1], loc)
-        comp.wait_log(r"event=calibration_applied", 60)
-        loc.wait_log(r"event=calibration_applied", 60)
-        feed_paced(feed, rows[first_pass + 1:], loc)
-    finally:
-        feed.close()
-    check(acq.wait_exit(300) == 0, f"acquisition failed; log: {acq.log_path}")
+    rows, first_pass = record_rows(start, "record-csv", os.path.join(opts.work, "targets.csv"), 300,
+                                   "--scenario", scenario)
+    loc, comp, ident, _ = run_on_fifo(opts, start, rows, first_pass, 300)
     # Every offline target closed by the localiser (each close is logged).
     closed = set()
     i = 0
