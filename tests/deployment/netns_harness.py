@@ -359,6 +359,20 @@ def case_monitor_names_dead_host(s):
           f"{seen['identification']:.2f} s (others alive), then restarted")
 
 
+def extra_manifest(s, file, host, components):
+    """A host manifest of the test's own (multicast discovery, the source tree's QoS file) with
+    the given <component> elements, in the work folder; returns its path."""
+    path = os.path.join(s.work, file)
+    with open(path, "w") as f:
+        f.write(f"""<?xml version="1.0"?>
+<magtensor_host name="{host}">
+  <dds domain="0" qos_file="{os.path.join(s.src, 'deploy', 'qos', 'magtensor.xml')}"/>
+  <discovery mode="multicast"/>{components}
+</magtensor_host>
+""")
+    return path
+
+
 def arrival_gaps(csv_path, t0_ns, t1_ns):
     """Largest gap between consecutive tensor arrivals (received_ns, this kernel's wall clock)
     at a recorder, over the arrivals inside [t0_ns, t1_ns] plus the one just before t0."""
@@ -381,20 +395,13 @@ def case_link_cut(s):
     waits for the unreachable readers (issue 8's data path)."""
     mission = s.launch("mission", "three-host/mission.xml")
     payload = s.launch("payload", "three-host/payload.xml")
-    manifest = os.path.join(s.work, "sensor-recorder.xml")
     deploy = os.path.join(s.src, "deploy")
-    with open(manifest, "w") as f:
-        f.write(f"""<?xml version="1.0"?>
-<magtensor_host name="sensor">
-  <dds domain="0" qos_file="{deploy}/qos/magtensor.xml"/>
-  <discovery mode="multicast"/>
+    manifest = extra_manifest(s, "sensor-recorder.xml", "sensor", f"""
   <component name="recorder-sensor" config="{deploy}/config/recorder.xml">
     <arg value="--scenario"/><arg value="{deploy}/scenarios/paper.xml"/>
     <arg value="--out"/><arg value="sensor-tensors.csv"/>
     <arg value="--timeout-ms"/><arg value="600000"/>
-  </component>
-</magtensor_host>
-""")
+  </component>""")
     watcher = s.launch("sensor", manifest, name="sensor-recorder")
     payload.wait_log(r"event=component_started name=localisation", 20)
     watcher.wait_log(r"event=component_started name=recorder-sensor", 20)
@@ -486,16 +493,9 @@ def case_identifier_swap(s):
     mission.wait_log(rf"event=component_exited name=identification host=mission pid={ident_pid} .*restart=no", 10)
     check(sensor.wait_exit(60) == 0, f"sensor host failed; log {sensor.log_path}")
     # Another method on another computer: a manifest of its own.
-    manifest = os.path.join(s.work, "payload-identifier.xml")
     deploy = os.path.join(s.src, "deploy")
-    with open(manifest, "w") as f:
-        f.write(f"""<?xml version="1.0"?>
-<magtensor_host name="payload">
-  <dds domain="0" qos_file="{deploy}/qos/magtensor.xml"/>
-  <discovery mode="multicast"/>
-  <component name="identification-uf" config="{deploy}/config/identification-uniform-field.xml"/>
-</magtensor_host>
-""")
+    manifest = extra_manifest(s, "payload-identifier.xml", "payload", f"""
+  <component name="identification-uf" config="{deploy}/config/identification-uniform-field.xml"/>""")
     other = s.launch("payload", manifest, name="payload-identifier")
     other.wait_log(r"component=identification-uf event=identifier_ready", 20)
     sensor2 = s.launch("sensor", "three-host/sensor.xml", name="sensor-2")  # the next manoeuvre
