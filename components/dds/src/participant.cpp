@@ -65,15 +65,37 @@ namespace rtps = eprosima::fastrtps::rtps;
 
 // Remote participants and endpoints as discovered: only to name the remote side of a QoS
 // event (an incompatible endpoint is never matched, so discovery is the only place it shows).
+// Also logs each remote participant's discovery, departure and (DDS Security) authentication
+// once: a pair of processes that never match shows where it stopped (never discovered, not
+// authenticated, or authenticated without endpoint matches).
 struct Participant::Discovery : fdds::DomainParticipantListener {
   void on_participant_discovery(fdds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
-    std::lock_guard<std::mutex> l(mutex);
-    const auto& prefix = info.info.m_guid.guidPrefix;
-    if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
-        info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
-      names.erase(prefix);
-    else
-      names[prefix] = info.info.m_participantName.to_string();
+    const auto status = info.status;
+    const std::string name = info.info.m_participantName.to_string();
+    {
+      std::lock_guard<std::mutex> l(mutex);
+      const auto& prefix = info.info.m_guid.guidPrefix;
+      if (status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+          status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
+        names.erase(prefix);
+      else
+        names[prefix] = name;
+    }
+    const char* event = status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ? "participant_discovered"
+                        : status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ? "participant_removed"
+                        : status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT ? "participant_dropped"
+                                                                                         : nullptr;
+    if (event) infoLog(event).kv("remote", guidText(info.info.m_guid)).kv("name", name);
+  }
+  void onParticipantAuthentication(fdds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) override {
+    const bool ok = info.status == rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT;
+    (ok ? infoLog("participant_authenticated") : warnLog("participant_authentication_failed"))
+        .kv("remote", guidText(info.guid));
+  }
+  static std::string guidText(const rtps::GUID_t& g) {
+    std::ostringstream o;
+    o << g.guidPrefix;
+    return o.str();
   }
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
     const bool removed = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
@@ -268,7 +290,7 @@ Participant::Participant(int domain_id, const std::string& profile, const std::s
                    std::to_string(domain_id));
   }
   infoLog("participant_created").kv("domain", domain_id).kv("profile", profile)
-      .kv("security", properties.empty() ? "off" : "on");
+      .kv("security", properties.empty() ? "off" : "on").kv("guid", Discovery::guidText(participant_->guid()));
 }
 
 namespace {
@@ -366,7 +388,8 @@ Participant::Participant(const ComponentConfig& common)
     peers += (peers.empty() ? "" : ",") + std::to_string(s.id) + "@" + s.address + ":" + std::to_string(s.port);
   infoLog("participant_created").kv("domain", common.domain).kv("profile", common.participant_profile)
       .kv("participant", common.name + "@" + common.host).kv("discovery", common.discovery.mode)
-      .kv("peers", peers).kv("security", common.security_dir.empty() ? "off" : "on");
+      .kv("peers", peers).kv("security", common.security_dir.empty() ? "off" : "on")
+      .kv("guid", Discovery::guidText(participant_->guid()));  // what the peers' discovery lines name
 }
 
 Participant::~Participant() {
