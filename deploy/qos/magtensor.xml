@@ -731,6 +731,32 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <!-- DDS Security on one host (tests/security; any secured run of the suite on one computer):
+         UDPv4 on 127.0.0.1 only, initial peer 127.0.0.1 on the first 16 participant ports, NO
+         shared memory. Over Fast DDS 2.9.1's SHM transport, secured participants that start
+         together sometimes leave one pair that never authenticates: both discover each other,
+         neither reports the handshake done or failed, for as long as they run (6 participants
+         started at once: a stuck pair in 7 of 36 runs over SHM, 0 of 12 over this UDP; the
+         secured pipeline: 3 of 90 runs over SHM, 0 of 64 over UDP; notes/10b.md). Vehicle
+         deployments (magtensor_participant) use UDP only already. -->
+    <participant profile_name="magtensor_participant_loopback_secure">
+      <rtps>
+        <name>magtensor</name>
+        <builtin>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>magtensor_interop_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
     <participant profile_name="magtensor_participant_loopback_udp">
       <rtps>
         <name>magtensor</name>

@@ -19,6 +19,7 @@ shared memory even on failure.
 """
 import json
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -55,8 +56,60 @@ def start_inject(s, name, *extra):
     return p
 
 
+def guid_of(p, timeout=60):
+    """The GUID prefix a process's participant announces (its participant_created line)."""
+    return p.wait_log(r"event=participant_created .*guid=([0-9a-f.]+)", timeout)[0].group(1)
+
+
+def pair_report(procs):
+    """Which secured participants of `procs` never authenticated each other, from their own
+    participant_discovered / participant_authenticated lines (Participant's discovery listener)."""
+    guids = {p.name: guid_of(p, 1) for p in procs}
+    out = []
+    for a in procs:
+        for b in procs:
+            if a is b:
+                continue
+            g = guids[b.name]
+            seen = any(f"event=participant_discovered remote={g} " in l for l in list(a.lines))
+            auth = any(f"event=participant_authenticated remote={g}" in l for l in list(a.lines))
+            if not auth:
+                out.append(f"{a.name} {'discovered but never authenticated' if seen else 'never discovered'} {b.name}")
+    return "; ".join(out) or "every pair authenticated"
+
+
+_MATCH = r'event=endpoint_(matched|unmatched) topic={topic} side={side} \w+=\d+ remote="?([^" ]+)(?: \(([^@)]+)@)?'
+
+
+def matched_names(p, topic, side):
+    """Names of the remote participants an endpoint of p has matched now (its own log)."""
+    rx = re.compile(_MATCH.format(topic=re.escape(topic), side=side))
+    now = {}
+    for line in list(p.lines):
+        m = rx.search(line)
+        if m:
+            if m.group(1) == "matched":
+                now[m.group(2)] = m.group(3) or "(own participant)"
+            else:
+                now.pop(m.group(2), None)
+    return sorted(now.values())
+
+
+def wait_matched(p, topic, side, names, timeout, peers):
+    """Waits until p's own `side` of `topic` has matched every participant in names; on timeout
+    fails naming what is matched and which secured pairs never authenticated."""
+    deadline = time.monotonic() + timeout
+    while not set(names) <= set(matched_names(p, topic, side)):
+        if time.monotonic() > deadline:
+            raise TestFailure(f"{p.name}: {topic} {side} matched {matched_names(p, topic, side)} after {timeout} s, "
+                              f"wanted {sorted(names)}; {pair_report(peers)}")
+        if p.p.poll() is not None:
+            raise TestFailure(f"{p.name} exited ({p.p.returncode}); log {p.log_path}")
+        time.sleep(0.05)
+
+
 def pipeline(s, sec, profile=None, recorder_extra=()):
-    """compensation + identification + recorder, then one acquisition run; returns (procs, json)."""
+    """compensation + identification + recorder, all matched on both sides (capture case)."""
     prof = ["--participant-profile", profile] if profile else []
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *sec("compensation"), *prof)
     ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml",
@@ -70,16 +123,47 @@ def pipeline(s, sec, profile=None, recorder_extra=()):
     # Both sides of the matches the run depends on (secured discovery is slow on a loaded host):
     # the compensator's tensor writer sees the recorder, and its calibration reader sees the
     # identifier's writer — otherwise a fast replay can end before the calibration arrives.
-    s.writer_sees_recorders(comp, timeout=120)
-    comp.wait_log(r"event=endpoint_matched topic=magtensor/calibration side=reader writers=\d+", 120)
+    peers = [comp, ident, rec]
+    wait_matched(comp, "magtensor/tensor", "writer", ["recorder"], 120, peers)
+    wait_matched(comp, "magtensor/calibration", "reader", ["identification-uniform-field"], 120, peers)
+    wait_matched(ident, "magtensor/calibration", "writer", ["compensation", "recorder"], 120, peers)
     return comp, ident, rec
 
 
-def run_acquisition(s, sec, name="acquisition", profile=None, readers=2):
+def run_acquisition(s, sec, name="acquisition", profile=None, readers="2", peers=()):
+    """One fast acquisition run that must find its readers (its own writer side, --wait-readers)
+    before it publishes: if it starts with readers missing the test fails at once, naming the
+    secured pairs that never authenticated, instead of a recorder timing out 90 s later."""
     prof = ["--participant-profile", profile] if profile else []
-    acq = s.acquisition(name, "--wait-readers", str(readers), "--reader-wait-ms", "60000", *sec("acquisition"), *prof)
+    acq = s.acquisition(name, "--wait-readers", readers, "--reader-wait-ms", str(READER_WAIT_MS), *sec("acquisition"),
+                        *prof)
+    m, i = acq.wait_log(r"event=readers_(matched|missing)", READER_WAIT_MS / 1000 + 60)
+    if m.group(1) == "missing":
+        report = pair_report([acq, *peers]) if sec("acquisition") else ""
+        raise TestFailure(f"{name} started with readers missing ({acq.lines[i].split('event=')[1]}); {report}")
     rc = acq.wait_exit(120)
     check(rc == 0, f"{name} exited with {rc}; log {acq.log_path}")
+
+
+# How long an acquisition waits for its readers. Secured matching of a new participant took
+# 0.01-1.1 s in the runs measured (notes/10b.md); a pair that has not matched in 30 s never did.
+READER_WAIT_MS = 30000
+# Secured participants on one host over UDP, not shared memory: over Fast DDS 2.9.1's SHM a pair
+# of participants started together sometimes never authenticates (deploy/qos/magtensor.xml, the
+# profile's comment; notes/10b.md). This was the secured pipeline's flake.
+SECURE_PROFILE = "magtensor_participant_loopback_secure"
+
+
+def refused(p, spy, spy_guid, timeout=60):
+    """p and a participant that must not get in: discovered, and the authentication refused on
+    one side (which side runs the handshake request depends on the GUIDs)."""
+    p.wait_log(rf"event=participant_discovered remote={re.escape(spy_guid)} ", timeout)
+    g = guid_of(p, 1)
+    deadline = time.monotonic() + timeout
+    while not (any(f"event=participant_authentication_failed remote={spy_guid}" in l for l in list(p.lines)) or
+               any(f"event=participant_authentication_failed remote={g}" in l for l in list(spy.lines))):
+        check(time.monotonic() < deadline, f"{spy.name} was not refused by {p.name} within {timeout} s")
+        time.sleep(0.05)
 
 
 def case_secured_pipeline(s):
@@ -87,51 +171,75 @@ def case_secured_pipeline(s):
                             "identification-uniform-field:identifier", "recorder:observer", "observer:observer")
     other_ca = make_material(s, os.path.join(s.work, "other-ca"), "intruder:identifier", "recorder:observer")
     sec = lambda ident: secure(s, sec_dir, ident)  # noqa: E731
-    comp, ident, rec = pipeline(s, sec)
-    # Eavesdroppers started before the data flows: one of another CA, one without security.
-    spy_ca = s.start("spy-other-ca", "magtensor-recorder", "recorder.xml", "--timeout-ms", "15000",
-                     *secure(s, other_ca, "recorder"))
-    spy_plain = s.start("spy-plain", "magtensor-recorder", "recorder.xml", "--timeout-ms", "15000")
-    run_acquisition(s, sec)
+    prof = ["--participant-profile", SECURE_PROFILE]
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *sec("compensation"), *prof)
+    ident = s.start("identification", "magtensor-identification", "identification-uniform-field.xml",
+                    *sec("identification-uniform-field"), *prof)
+    comp.wait_log(r"event=state state=running", 40)
+    ident.wait_log(r"event=identifier_ready", 40)
+    peers = [comp, ident]
+    wait_matched(comp, "magtensor/calibration", "reader", ["identification-uniform-field"], 120, peers)
+    wait_matched(ident, "magtensor/calibration", "writer", ["compensation"], 120, peers)
+    # Eavesdroppers before any data flows, each seen and refused by compensation and
+    # identification: one of another CA, one without security. They run to the end.
+    spy_ca = s.start("spy-other-ca", "magtensor-recorder", "recorder.xml", "--timeout-ms", "600000",
+                     *secure(s, other_ca, "recorder"), *prof)
+    spy_plain = s.start("spy-plain", "magtensor-recorder", "recorder.xml", "--timeout-ms", "600000", *prof)
+    for spy in (spy_ca, spy_plain):
+        g = guid_of(spy)
+        for p in peers:
+            refused(p, spy, g)
+    # Calibration first (as the interop test): the identifier's manoeuvre run, then the checked
+    # run only once the compensator applies the calibration, so every checked tensor uses it
+    # (in one fast run the calibration can come after the last tensor: all at version 0, seen once).
+    run_acquisition(s, sec, "acquisition-calibrate", SECURE_PROFILE, "raw_sample=2,navigation=1", peers)
+    in_use = ident.wait_log(r"event=calibration_published version=(\d+) ", 60)[0].group(1)
+    comp.wait_log(rf"event=calibration_applied version={in_use} ", 30)
+    rec = s.recorder("recorder", "--timeout-ms", "90000", *sec("recorder"), *prof)
+    peers.append(rec)
+    rec.wait_log(rf"event=calibration_received version={in_use} ", 120)  # TRANSIENT_LOCAL: late joiners get it
+    wait_matched(comp, "magtensor/tensor", "writer", ["recorder"], 120, peers)
+    rec.wait_log(r"event=tensor_writer_matched", 60)
+    # No second identification during the checked run: the compensator keeps the calibration.
+    check(ident.stop() == 0, "identification did not stop cleanly")
+    run_acquisition(s, sec, "acquisition", SECURE_PROFILE, "raw_sample=1", [comp, rec])
     check(rec.wait_exit(90) == 0, f"recorder failed; log {rec.log_path}")
     j = rec.json()
     check(j["met"] and j["missing"] == 0 and j["distinct_sequences"] == 650,
           f"secured pipeline incomplete: {j['distinct_sequences']} of 650")
-    versions = [int(k) for k in j["versions"] if k != "0"]
-    check(len(versions) == 1, f"expected one calibration: {j['versions']}")
-    in_use = versions[0]
+    check(j["versions"] == {in_use: 650}, f"not every tensor with calibration {in_use}: {j['versions']}")
     check(j["calibrations"] and "score" in j, f"the secured recorder received no calibration: {j['calibrations']}")
     check(j["score"]["dds"]["residual_percent"] < 1.0, f"secured pipeline residual {j['score']['dds']}")
     for spy in (spy_ca, spy_plain):
-        spy.wait_exit(60)
+        spy.stop()
         js = spy.json()
         check(js["tensors"] == 0 and not js["calibrations"], f"{spy.name} received data: {js}")
     # Injection attempts while the compensator runs.
     for name, extra in (("inject-other-ca", secure(s, other_ca, "intruder")), ("inject-plain", [])):
-        p = start_inject(s, name, "--match-wait-ms", "6000", *extra)
+        p = start_inject(s, name, "--match-wait-ms", "6000", *extra, *prof)
         check(p.wait_exit(60) == 0, f"{name} failed to run; log {p.log_path}")
         check(p.json()["matched"] == 0, f"{name} matched a reader: {p.stdout}")
     # A valid participant without the calibration permission cannot even create the writer.
-    p = start_inject(s, "inject-no-permission", "--match-wait-ms", "3000", *secure(s, sec_dir, "observer"))
+    p = start_inject(s, "inject-no-permission", "--match-wait-ms", "3000", *secure(s, sec_dir, "observer"), *prof)
     rc = p.wait_exit(60)
     check(rc != 0, f"an observer identity created a calibration writer (rc {rc})")
     p.wait_log(r"level=error", 5)
     # The calibration in use did not change: the compensator applied exactly one.
     applied = [l for l in comp.lines if "event=calibration_applied" in l]
     check(len(applied) == 1 and f"version={in_use} " in applied[0], f"compensator applied: {applied}")
-    check(not any("intruder" in l or "injected" in l for l in comp.lines), "an injected calibration reached the compensator")
-    # A second run (identifier stopped, so no new calibration): still the legitimate calibration
-    # on every tensor.
-    check(ident.stop() == 0, "identification did not stop cleanly")
-    rec2 = s.recorder("recorder-2", "--timeout-ms", "90000", *sec("recorder"))
-    rec2.wait_log(r"event=tensor_writer_matched", 120)  # secured discovery is slow on a loaded host
-    run_acquisition(s, sec, "acquisition-2", readers=1)
+    reached = [l for l in comp.lines if "event=calibration" in l and ("intruder" in l or "injected" in l)]
+    check(not reached, f"an injected calibration reached the compensator: {reached[:2]}")
+    # A second run after the attacks: still the legitimate calibration on every tensor.
+    rec2 = s.recorder("recorder-2", "--timeout-ms", "90000", *sec("recorder"), *prof)
+    wait_matched(comp, "magtensor/tensor", "writer", ["recorder"], 120, [comp, rec2])
+    rec2.wait_log(r"event=tensor_writer_matched", 60)
+    run_acquisition(s, sec, "acquisition-2", SECURE_PROFILE, "raw_sample=1", [comp, rec2])
     check(rec2.wait_exit(90) == 0, "recorder-2 failed")
     j2 = rec2.json()
-    check(j2["versions"] == {str(in_use): 650}, f"after the attacks: {j2['versions']}")
+    check(j2["versions"] == {in_use: 650}, f"after the attacks: {j2['versions']}")
     check(comp.stop() == 0, f"compensation did not stop cleanly; log {comp.log_path}")
-    print(f"secured pipeline 650/650 twice with calibration {in_use}; other-CA and plain participants "
-          f"received 0 and matched 0; observer identity refused a calibration writer")
+    print(f"secured pipeline 650/650 twice with calibration {in_use} (applied before the run); other-CA and "
+          f"plain participants refused, received 0 and matched 0; observer identity refused a calibration writer")
 
 
 def doubles_in(values):
@@ -152,7 +260,7 @@ def capture_run(s, tag, sec_dir):
         rec_csv = os.path.join(s.work, f"{tag}-tensors.csv")
         comp, ident, rec = pipeline(s, sec, "magtensor_participant_loopback_udp",
                                     ("--out", rec_csv))
-        run_acquisition(s, sec, f"acquisition-{tag}", "magtensor_participant_loopback_udp")
+        run_acquisition(s, sec, f"acquisition-{tag}", "magtensor_participant_loopback_udp", peers=[comp, ident, rec])
         check(rec.wait_exit(90) == 0, f"recorder ({tag}) failed; log {rec.log_path}")
         j = rec.json()
         check(j["met"], f"{tag}: pipeline incomplete {j['distinct_sequences']}")
@@ -436,13 +544,15 @@ def case_status_identity(s):
     as another component's."""
     sec_dir = make_material(s, os.path.join(s.work, "sec"), "compensation:compensation", "monitor:observer",
                             "recorder:observer")
-    mon = s.start("monitor", "magtensor-monitor", "monitor.xml", *secure(s, sec_dir, "monitor"))
-    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *secure(s, sec_dir, "compensation"))
+    prof = ["--participant-profile", SECURE_PROFILE]
+    mon = s.start("monitor", "magtensor-monitor", "monitor.xml", *secure(s, sec_dir, "monitor"), *prof)
+    comp = s.start("compensation", "magtensor-compensation", "compensation.xml", *secure(s, sec_dir, "compensation"),
+                   *prof)
     mon.wait_log(r"event=component_status name=compensation .*state=running", 120)  # secure discovery is slow
 
     def inject_status(name, *extra):
         p = start_inject(s, name, "--what", "status", "--readers", "2", "--match-wait-ms", "60000", "--count", "10",
-                         *extra)
+                         *extra, *prof)
         return p
 
     # Control: the recorder identity's own status reaches the monitor and is shown.
