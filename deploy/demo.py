@@ -56,6 +56,12 @@ def main():
         procs.append(p)
         return p
 
+    def writer_sees(p, topic, who, start=0):
+        # The writer's own side of a match: a reader can see the writer before the writer sees
+        # it, and a VOLATILE writer sends nothing to a reader it has not matched.
+        return p.wait_log(rf'event=endpoint_matched topic=magtensor/{topic} side=writer readers=\d+ '
+                          rf'remote="[^"]*\({who}@', 20, start)[1] + 1
+
     def acquisition(name, readers, *extra):
         # readers: --wait-readers per topic; magtensor-record's raw-sample and truth readers are
         # counted too (the recording and the report need every sample).
@@ -79,6 +85,7 @@ def main():
         comp_pace = ("--pace", o.pace)  # fast: bounded waits for the tensor readers (components/README.md)
         comp = start("compensation", "magtensor-compensation", "compensation.xml", *comp_pace)
         comp.wait_log(r"event=state state=running", 20)
+        writer_sees(comp, "tensor", "record")
         applied_from = 0
         version = 0
         for method in methods:
@@ -96,10 +103,12 @@ def main():
                 continue
             version = int(m.group(2))
             m, applied_from = comp.wait_log(rf"event=calibration_applied version={version} ", 20, applied_from)
+            mark = len(comp.lines)
             rec = start(f"recorder-{method}", "magtensor-recorder", "recorder.xml", "--scenario", scenario,
                         "--min-version", str(version), "--timeout-ms", str(run_timeout * 1000),
                         "--out", os.path.join(o.out, f"tensors-{method}.csv"))
             rec.wait_log(r"event=tensor_writer_matched", 20)
+            writer_sees(comp, "tensor", "recorder", mark)
             rec.wait_log(rf"event=calibration_received version={version} ", 20)
             # Identification done: stop the identifier so that the survey run is not used to
             # identify again; the compensator keeps the calibration it applied.
@@ -125,8 +134,10 @@ def main():
             check(comp.stop() == 0, "compensation did not stop cleanly")
             comp = start("compensation-localisation-run", "magtensor-compensation", "compensation.xml", *comp_pace)
             comp.wait_log(r"event=state state=running", 20)
+            writer_sees(comp, "tensor", "record")
             loc = start("localisation", "magtensor-localisation", "localisation.xml")
             loc.wait_log(r"event=tensor_writer_matched", 30)
+            writer_sees(comp, "tensor", "localisation")
             ident = start("identification-localisation-run", "magtensor-identification",
                           "identification-sensor-level.xml", "--name", "identification-sensor-level-2")
             ident.wait_log(r"event=identifier_ready", 20)
@@ -134,6 +145,7 @@ def main():
                         "--timeout-ms", str(run_timeout * 1000), "--linger-ms", "2000",
                         "--out", os.path.join(o.out, "tensors-localisation-run.csv"))
             rec.wait_log(r"event=tensor_writer_matched", 20)
+            writer_sees(comp, "tensor", "recorder")
             # raw: compensator, identifier, record; navigation: identifier, localiser; truth: record
             acquisition("acquisition-localisation-run", "raw_sample=3,navigation=2,truth=1")
             check(rec.wait_exit(run_timeout) == 0, f"localisation-run recorder failed; log {rec.log_path}")

@@ -94,6 +94,11 @@ def record_rows(start, name, csv_path, timeout, *extra):
     return rows, first_pass
 
 
+def writer_sees(p, topic, who, timeout):
+    """Waits for p's writer of magtensor/TOPIC to log its match with the participant named who."""
+    p.wait_log(rf'event=endpoint_matched topic=magtensor/{topic} side=writer readers=\d+ remote="[^"]*\({who}@', timeout)
+
+
 def run_on_fifo(opts, start, rows, first_pass, acq_timeout):
     """Localisation, compensation and a sensor-level identifier, fed `rows` through a FIFO by a
     stream acquisition: the manoeuvre first, the rest only once the compensator and the
@@ -104,6 +109,9 @@ def run_on_fifo(opts, start, rows, first_pass, acq_timeout):
     ident = start("identification", "magtensor-identification", "identification-sensor-level.xml")
     loc.wait_log(r"event=tensor_writer_matched count=1", 30)
     ident.wait_log(r"event=identifier_ready", 30)
+    # The writer's own side too: the localiser can see the tensor writer before the writer sees
+    # it, and a VOLATILE writer sends nothing to a reader it has not matched.
+    writer_sees(comp, "tensor", "localisation", 30)
     fifo = os.path.join(opts.work, "samples.fifo")
     if os.path.exists(fifo):
         os.unlink(fifo)
@@ -115,6 +123,7 @@ def run_on_fifo(opts, start, rows, first_pass, acq_timeout):
         # Nothing is written before the localiser's navigation reader matched (the stream is
         # published as it is read), so it receives every sample.
         loc.wait_log(r"event=navigation_writer_matched count=1", 30)
+        writer_sees(acq, "navigation", "localisation", 30)
         feed_paced(feed, rows[:first_pass + 1], loc)
         comp.wait_log(r"event=calibration_applied", 60)
         m, _ = loc.wait_log(r"event=calibration_applied version=(\d+) method=(\S+) history=(\d+) quiet_samples=(\d+)", 60)
