@@ -20,6 +20,7 @@ usage: interop_test.py CASE --bin DIR --source DIR --domain N --work DIR
 """
 import json
 import os
+import re
 import sys
 import time
 
@@ -45,6 +46,53 @@ class Session(mp_harness.Session):
     def cyclone(self, name, *args):
         return self.add(Proc(name, [os.path.join(self.o.bin, "magtensor-cyclone-peer"), args[0],
                                     str(self.o.domain), *args[1:]], self.o.work))
+
+    def setup(self):
+        # The isolation foreign_participants() checks rests on this (tests/interop/CMakeLists.txt).
+        lo, hi = ephemeral_ports()
+        first, last = 7400 + 250 * int(self.o.domain), 7400 + 250 * int(self.o.domain) + 249
+        check(last < lo or first > hi, f"domain {self.o.domain} uses UDP ports {first}-{last}, inside this host's "
+              f"ephemeral port range {lo}-{hi} (net.ipv4.ip_local_port_range): another process's ephemeral "
+              "socket could receive this domain's discovery; use a domain id whose ports lie outside it")
+
+    def cleanup(self):
+        # Checked after every case, passed or failed: a participant from outside the test (seen
+        # once: another test's Cyclone process bridged two domains, tests/interop/CMakeLists.txt)
+        # explains whatever else went wrong, so it is named, not left to a wrong count elsewhere.
+        problems = foreign_participants(self.procs)
+        return problems + super().cleanup()
+
+
+# RTPS vendor ids at the start of a GUID prefix: 01.0f eProsima Fast DDS, 01.10 Eclipse Cyclone.
+VENDORS = {"01.0f": "Fast DDS", "01.10": "Cyclone DDS"}
+
+
+def foreign_participants(procs):
+    """Problems if the Fast DDS processes' logs name more remote participants of a vendor than
+    the test started processes of that vendor (each process has one participant)."""
+    started = {"Fast DDS": 0, "Cyclone DDS": 0}
+    seen = {"Fast DDS": set(), "Cyclone DDS": set()}
+    for p in procs:
+        exe = os.path.basename(p.args[0])
+        started["Cyclone DDS" if "cyclone" in exe else "Fast DDS"] += 1
+        for line in list(p.lines):
+            for m in re.finditer(r'remote="?((01\.0f|01\.10)(\.[0-9a-f]{2}){10})', line):
+                seen[VENDORS[m.group(2)]].add(m.group(1))
+    return [f"{len(seen[v])} {v} participants appear in this test's logs, but it started only {started[v]} "
+            f"{v} processes: participants from outside the test's domain joined it ({sorted(seen[v])})"
+            for v in seen if len(seen[v]) > started[v]]
+
+
+def ephemeral_ports():
+    with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
+        lo, hi = f.read().split()
+    return int(lo), int(hi)
+
+
+def calibrations_published(ident):
+    """Versions the identifier logged as published, in order."""
+    return [int(m.group(1)) for m in (re.search(r"event=calibration_published version=(\d+) ", l)
+                                      for l in list(ident.lines)) if m]
 
 
 def ok(p, rc):
@@ -124,16 +172,26 @@ def case_cyclone_subscribes(s):
                    lambda: count_lines(os.path.join(d, "tensor.jsonl")) >= 650
                    and count_lines(os.path.join(d, "target_estimate.jsonl")) >= n_est, 60)
 
-    # Late joiners: the identifier still holds the current calibration (TRANSIENT_LOCAL).
+    # The recorded run is tagged survey: the identifier must not have identified again.
+    published = calibrations_published(ident)
+    check(published == [int(version)], f"the identifier published {len(published)} calibrations {published}, "
+          f"expected only {version} of the calibration run")
+    # Late joiners: the identifier still holds the current calibration (TRANSIENT_LOCAL), i.e.
+    # the last it published before the reader joined. The process first waits until it has
+    # discovered the identifier (discovery_ms: 13 ms - 2 s here, not asserted: up to 15 s
+    # allowed), then times its calibration reader from creation (ms, asserted <= 1 s below).
     ms, disc = [], []
     for i in range(3):
-        late = s.cyclone(f"cyclone-late-{i}", "late", "10", "identification-sensor-level")
-        ok(late, late.wait_exit(20))
+        before = calibrations_published(ident)
+        late = s.cyclone(f"cyclone-late-{i}", "late", "15", "identification-sensor-level")
+        ok(late, late.wait_exit(45))
         j = json.loads(late.stdout.strip().splitlines()[-1])
         ms.append(j["ms"])
         disc.append(j["discovery_ms"])
-        published = ident.wait_log(r"event=calibration_published version=(\d+) ", 5)[0].group(1)
-        check(j["version"] == int(published) and j["method"] == "sensor-level", f"late reader got {j}")
+        check(calibrations_published(ident) == before,
+              f"the identifier published a calibration while late reader {i} joined: {calibrations_published(ident)}")
+        check(j["version"] == before[-1] and j["method"] == "sensor-level",
+              f"late reader {i} got {j}, the identifier's current calibration is version {before[-1]} (sensor-level)")
     # The localiser first: at shutdown it closes the open anomaly and writes the CLOSED target
     # (and waits for its readers' acknowledgments), which both recorders must then hold.
     ok(loc, loc.stop(15))
