@@ -174,6 +174,7 @@ std::size_t writeJson(const EvalReport& report, std::ostream& out) {
       w.key("parameter_std").beginArray();
       for (double v : m.floor->parameter_std) w.value(v);
       w.endArray();
+      w.field("floor_observable", static_cast<long long>(m.floor->observable));
     }
     w.endObject();
   }

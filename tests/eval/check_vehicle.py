@@ -39,10 +39,10 @@ m = {x["name"]: x for x in doc["methods"]}
 for name in m:
     check(m[name]["ok"], f"{name}: {m[name].get('error')}")
 eddy, sl, tl, none = m["sensor-level-eddy"], m["sensor-level"], m["tolles-lawson"], m["none"]
-for name in ["none", "truth", "sensor-level", "sensor-level-eddy"]:
+for name in ["none", "truth", "sensor-level", "sensor-level-eddy", "tolles-lawson"]:
     for f in ["floor_nT_per_m", "floor_noise_nT_per_m", "floor_calibration_nT_per_m", "parameter_std"]:
         check(f in m[name], f"{name}: missing {f}")
-check("floor_nT_per_m" not in tl, "tolles-lawson has no floor computed")
+check(len(tl.get("parameter_std", [])) == 84, "tolles-lawson parameter_std size")
 if not failures:
     f = eddy["floor_nT_per_m"]
     check(abs(f * f - eddy["floor_noise_nT_per_m"] ** 2 - eddy["floor_calibration_nT_per_m"] ** 2) < 1e-6 * f * f,

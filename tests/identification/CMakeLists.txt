@@ -7,7 +7,7 @@ magtensor_add_gtest(magtensor-test-identification
 # The accuracy table of issue 3 on the reference scenarios (needs the evaluation library).
 if(TARGET magtensor_evaluation)
   magtensor_add_gtest(magtensor-test-identification-reference
-    SOURCES reference_accuracy_test.cpp vehicle_test.cpp
+    SOURCES reference_accuracy_test.cpp vehicle_test.cpp floor_test.cpp
     LIBS magtensor_evaluation
     LABELS identification)
 endif()

@@ -115,6 +115,7 @@ MethodEvaluation evaluateTollesLawson(const Scenario& scenario, const std::vecto
       reference.push_back(range[k].truth.gradient_ideal);
     }
     out.score = scoreCompensation(before, after, reference);
+    out.floor = tollesLawsonFloor(fit, scenario, samples);  // §10 closed-form covariance
     out.ok = true;
   } catch (const IdentificationError& e) {
     out.error = e.what();

@@ -56,7 +56,12 @@ TollesLawsonFit fitTollesLawson(const IdentificationInput& in, double ridge) {
     const Vec7 scale = N.diagonal().cwiseSqrt().cwiseInverse();
     Eigen::Matrix<double, 7, 7> H = scale.asDiagonal() * N * scale.asDiagonal();
     H.diagonal().array() += ridge;
-    fit.coefficients[i] = scale.asDiagonal() * H.ldlt().solve(scale.asDiagonal() * R);
+    const auto ldlt = H.ldlt();
+    fit.coefficients[i] = scale.asDiagonal() * ldlt.solve(scale.asDiagonal() * R);
+    const Eigen::Matrix<double, 7, 7> Hinv = ldlt.solve(Eigen::Matrix<double, 7, 7>::Identity());
+    Eigen::Matrix<double, 7, 7> unridged = H;
+    unridged.diagonal().array() -= ridge;
+    fit.unit_covariance[i] = scale.asDiagonal() * Hinv * unridged * Hinv * scale.asDiagonal();
     for (std::size_t s = kEddyDerivativeOrder; s < n; ++s)
       sum += (ys[s] - fit.coefficients[i].transpose() * xs[s]).squaredNorm();
   }
@@ -65,16 +70,24 @@ TollesLawsonFit fitTollesLawson(const IdentificationInput& in, double ridge) {
   return fit;
 }
 
-std::vector<Mat3> compensateTollesLawson(const TollesLawsonFit& fit, const Tetrahedron& geometry,
-                                         const std::vector<SensorVectors>& raw) {
+std::vector<std::array<TollesLawsonRegressor, kSensorCount>> tollesLawsonRegressors(
+    const std::vector<SensorVectors>& raw, double sample_period_s) {
   std::array<std::vector<Vec3>, kSensorCount> b;
   for (const auto& s : raw)
     for (int i = 0; i < kSensorCount; ++i) b[i].push_back(s[i]);
+  std::vector<std::array<TollesLawsonRegressor, kSensorCount>> out(raw.size());
+  for (std::size_t k = 0; k < raw.size(); ++k)
+    for (int i = 0; i < kSensorCount; ++i) out[k][i] = regressor(b[i][k], rateAt(b[i], k, sample_period_s));
+  return out;
+}
+
+std::vector<Mat3> compensateTollesLawson(const TollesLawsonFit& fit, const Tetrahedron& geometry,
+                                         const std::vector<SensorVectors>& raw) {
+  const auto x = tollesLawsonRegressors(raw, fit.sample_period_s);
   std::vector<Mat3> out;
   for (std::size_t k = 0; k < raw.size(); ++k) {
     SensorVectors corrected;
-    for (int i = 0; i < kSensorCount; ++i)
-      corrected[i] = b[i][k] - fit.coefficients[i].transpose() * regressor(b[i][k], rateAt(b[i], k, fit.sample_period_s));
+    for (int i = 0; i < kSensorCount; ++i) corrected[i] = raw[k][i] - fit.coefficients[i].transpose() * x[k][i];
     out.push_back(geometry.gradient(corrected));
   }
   return out;

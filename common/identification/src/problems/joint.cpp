@@ -14,6 +14,23 @@
 #include "magtensor/identification/bounded_least_squares.hpp"
 #include "magtensor/identification/bounds.hpp"
 
+namespace magtensor {
+
+JointWeights jointWeights(const LinearProblem& manoeuvre, const LinearProblem& window) {
+  LinearProblem first = manoeuvre.compressed();  // 36 rows, same normal equations
+  first.append(window);
+  const EfVector theta1 = analyseRank(first).minimumNorm();
+  auto rms = [](const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); };
+  const double floor = 1e-9 * std::max(rms(manoeuvre.y), rms(window.y)) + 1e-300;
+  JointWeights w;
+  w.sigma_manoeuvre = std::max(manoeuvre.residualRms(theta1), floor);
+  w.sigma_window = std::max(window.residualRms(theta1), floor);
+  w.window_weight = w.sigma_manoeuvre / w.sigma_window;  // manoeuvre rows keep weight 1
+  return w;
+}
+
+}  // namespace magtensor
+
 namespace magtensor::detail {
 
 Calibration joint(const IdentificationInput& in) {
@@ -28,14 +45,9 @@ Calibration joint(const IdentificationInput& in) {
   const LinearProblem manoeuvre = uniformFieldRows(in.geometry, in.manoeuvre);
   const LinearProblem window = seedConstraintRows(in.geometry, in.target_window);
   const LinearProblem manoeuvre_r = manoeuvre.compressed();  // 36 rows, same normal equations
-  LinearProblem first = manoeuvre_r;
-  first.append(window);
-  const EfVector theta1 = analyseRank(first).minimumNorm();
-  auto rms = [](const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); };
-  const double floor = 1e-9 * std::max(rms(manoeuvre.y), rms(window.y)) + 1e-300;
-  const double sigma_m = std::max(manoeuvre.residualRms(theta1), floor);
-  const double sigma_w = std::max(window.residualRms(theta1), floor);
-  const double window_weight = sigma_m / sigma_w;  // manoeuvre rows keep weight 1
+  const JointWeights jw = jointWeights(manoeuvre, window);
+  const double sigma_m = jw.sigma_manoeuvre, sigma_w = jw.sigma_window;
+  const double window_weight = jw.window_weight;
 
   LinearProblem problem = manoeuvre_r;
   problem.append(window, window_weight);

@@ -18,8 +18,13 @@
 
 namespace magtensor {
 
+using TollesLawsonRegressor = Eigen::Matrix<double, 7, 1>;  // (1, B'_i, Ḃ'_i)
+
 struct TollesLawsonFit {
   std::array<Eigen::Matrix<double, 7, 3>, kSensorCount> coefficients;  // rows: 1, B'(3), Ḃ'(3)
+  // Closed-form covariance of each column of coefficients[i] per unit residual variance (the
+  // ridge estimate θ = S H⁻¹ S Xᵀy, H = S XᵀX S + λI: Cov = σ² S H⁻¹ (H − λI) H⁻¹ S); floor.hpp.
+  std::array<Eigen::Matrix<double, 7, 7>, kSensorCount> unit_covariance;
   double sample_period_s = 0.0;
   double ridge = 0.0;          // λ, relative to the unit diagonal of the column-scaled normal matrix
   double residual_rms = 0.0;   // nT, on the manoeuvre
@@ -31,6 +36,11 @@ constexpr double kTollesLawsonRidge = 1e-6;
 
 // Throws IdentificationError naming what is missing (attitudes, Earth field, sample period).
 TollesLawsonFit fitTollesLawson(const IdentificationInput& input, double ridge = kTollesLawsonRidge);
+
+// Regressors of every sensor at every sample of a contiguous run of raw samples (the first
+// samples use lower-order differences), as the fit and the compensation use them.
+std::vector<std::array<TollesLawsonRegressor, kSensorCount>> tollesLawsonRegressors(
+    const std::vector<SensorVectors>& raw, double sample_period_s);
 
 // Compensates a contiguous run of raw samples (the first samples use lower-order differences).
 std::vector<Mat3> compensateTollesLawson(const TollesLawsonFit& fit, const Tetrahedron& geometry,

@@ -75,6 +75,14 @@ struct RankAnalysis {
 // Throws IdentificationError when the problem has no rows or non-finite entries.
 RankAnalysis analyseRank(const LinearProblem& problem, double relative_tolerance = kRankRelativeTolerance);
 
+// The joint method's block weighting (joint.cpp): block sigmas from an unweighted first pass,
+// window rows weighted sigma_manoeuvre / sigma_window. Public so the Cramér–Rao floor uses the
+// same weights (floor.hpp).
+struct JointWeights {
+  double sigma_manoeuvre = 0.0, sigma_window = 0.0, window_weight = 1.0;
+};
+JointWeights jointWeights(const LinearProblem& manoeuvre, const LinearProblem& window);
+
 // Text for Calibration::pinning.
 std::string minimumNormPinning(const RankAnalysis& analysis);
 
