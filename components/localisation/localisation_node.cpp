@@ -1,5 +1,6 @@
 #include "localisation_node.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <variant>
@@ -97,6 +98,25 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
     s.joint_radius_m = xml.number(l, "joint_radius_m", s.joint_radius_m);
     if (!(s.target_open_period_s >= 0.0)) xml.fail(l, "open_period_s must be >= 0 s");
     if (!(s.joint_radius_m >= 0.0)) xml.fail(l, "joint_radius_m must be >= 0 m");
+  }
+  if (const auto* f = xml.child(e, "full_scale", false)) {
+    // Each a positive, finite bound; the error names file, line, element and attribute.
+    auto positive = [&](const char* name, double fallback) {
+      const double v = xml.number(f, name, fallback);
+      if (!(v > 0.0)) xml.fail(f, std::string("attribute '") + name + "' must be a positive full scale, not '" +
+                                      xml.attr(f, name).value_or("") + "'");
+      return v;
+    };
+    auto& fs = c.full_scale;
+    fs.range_m = positive("range_m", fs.range_m);
+    fs.position_m = positive("position_m", fs.position_m);
+    fs.moment_Am2 = positive("moment_Am2", fs.moment_Am2);
+    fs.field_nT = positive("field_nT", fs.field_nT);
+    fs.position_sigma_m = positive("position_sigma_m", fs.position_sigma_m);
+    fs.moment_sigma_Am2 = positive("moment_sigma_Am2", fs.moment_sigma_Am2);
+    // σ² is the covariance bound: it must stay finite.
+    if (fs.position_sigma_m > 1e150 || fs.moment_sigma_Am2 > 1e150)
+      xml.fail(f, "position_sigma_m and moment_sigma_Am2 must be at most 1e150 (their square bounds a covariance)");
   }
   if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
   if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
@@ -206,6 +226,7 @@ struct LocalisationNode::Impl {
   explicit Impl(LocalisationConfig c)
       : config(std::move(c)),
         logic(config.settings),
+        gate(config.full_scale),
         participant(config.common),
         // Tensors and navigation: two streams of the tensor reader's history depth.
         queue("localisation_input", 2 * participant.readerHistoryDepth(config.common.topic("tensor").profile),
@@ -221,6 +242,7 @@ struct LocalisationNode::Impl {
                       [this](const m::TensorSample& t, const auto&) { queue.push(Item(t)); }) {}
   LocalisationConfig config;
   TargetLocaliser logic;
+  OutputGate gate;  // full scale of what is published (output_check.hpp)
   dds::Participant participant;
   dds::BoundedQueue<Item> queue;
   dds::Counters counters;
@@ -232,8 +254,30 @@ struct LocalisationNode::Impl {
   dds::Subscriber<m::TensorSample, m::TensorSamplePubSubType> tensor_reader;
   std::string last_no_estimate;
 
-  void writeTargets(const std::vector<TargetListEntry>& entries) {
-    for (const auto& e : entries) {
+  // Refusals of the full-scale check: each counted (ComponentStatus reject_reasons) and logged
+  // at debug level; a warning names topic and field once per episode, an info line ends it.
+  void report(const OutputGate::Step& g) {
+    for (const auto& r : g.refused) {
+      const std::string role = toString(r.topic);
+      counters.rejected(role + "_out_of_range");
+      const std::string topic = config.common.topic(role).name;
+      if (r.episode_start)
+        dds::warnLog("output_out_of_range").kv("topic", topic).kv("field", r.what.field).kv("value", r.what.value)
+            .kv("min", r.what.min).kv("max", r.what.max).kv("target_id", r.target_id)
+            .kv("last_sequence", r.last_sequence).kv("detail", "not published; further refusals on this topic are "
+                                                              "counted, not logged, until a valid one");
+      dds::debugLog("output_refused").kv("topic", topic).kv("field", r.what.field).kv("value", r.what.value)
+          .kv("target_id", r.target_id).kv("last_sequence", r.last_sequence);
+    }
+    for (const auto& end : g.ended)
+      dds::infoLog("output_in_range").kv("topic", config.common.topic(toString(end.topic)).name)
+          .kv("refused", end.refused);
+  }
+
+  void writeTargets(const std::vector<TargetListEntry>& proposed) {
+    const OutputGate::Step checked = gate.targets(proposed);
+    report(checked);
+    for (const auto& e : checked.writes) {
       const m::Target msg = toMsg(e);
       const char* state = e.state == TargetListEntry::State::Open ? "open"
                           : e.state == TargetListEntry::State::Closed ? "closed" : "withdrawn";
@@ -277,6 +321,9 @@ struct LocalisationNode::Impl {
     if (step.publish) {
       last_no_estimate.clear();
       const auto& e = *step.publish;
+      const OutputGate::Step checked = gate.estimate(e);
+      report(checked);
+      if (!checked.publish) return;
       if (!estimates.write(toMsg(e))) {
         counters.rejected("write_failed");
         dds::warnLog("write_failed").kv("sequence", e.last_sequence);
@@ -300,6 +347,13 @@ LocalisationNode::~LocalisationNode() {
 int LocalisationNode::run() {
   auto& I = *impl_;
   I.status.setState(dds::ComponentState::Running, "waiting for calibration and tensors");
+  // A range full scale below the quality gates is allowed (e.g. to publish near targets only),
+  // but then estimates between the two are made and refused: say so once.
+  const auto& lo = I.config.settings.localiser;
+  const double gate_m = std::max(lo.closed_form.max_range_m, lo.refinement.max_range_m);
+  if (I.config.full_scale.range_m < gate_m)
+    dds::warnLog("full_scale_below_range_gate").kv("range_m", I.config.full_scale.range_m).kv("max_range_m", gate_m)
+        .kv("detail", "estimates between the two ranges are made and refused, not published");
   int tensor_writers = 0, nav_writers = 0;
   while (!dds::Shutdown::requested()) {
     I.status.tick();

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "localisation.hpp"
+#include "output_check.hpp"
 #include "magtensor/dds/config.hpp"
 
 namespace magtensor {
@@ -13,6 +14,7 @@ struct LocalisationConfig {
   dds::ComponentConfig common;
   LocalisationSettings settings;
   CalibrationLimits calibration_limits;  // what a received calibration is checked against
+  OutputFullScale full_scale;            // estimates / list entries beyond it are refused (<full_scale>)
 };
 
 std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, char** argv);

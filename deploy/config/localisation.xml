@@ -35,5 +35,23 @@
          entry is rewritten at most this often (source clock); joint_radius_m: listed targets
          this close to a new one are refitted jointly with it. Refines every sample. -->
     <target_list enabled="true" open_period_s="1.0" joint_radius_m="500"/>
+    <!-- Full scale of what is published (magtensor/target_estimate and magtensor/target): an
+         estimate or list entry with a value beyond it, or a non-finite one, is not published
+         (counted as target_estimate_out_of_range / target_out_of_range in ComponentStatus,
+         logged once per episode naming topic and field); the outputs around it are unaffected.
+         These are bounds on absurd values, above the quality gates (max_range_m) above, not
+         quality gates themselves. Defaults, and why:
+           range_m 1000: range of the estimate from the array (closest_range in the list). A
+             dipole's gradient is about 300 |m| / r^4 nT/m (m in A m^2, r in m): at 1 km even
+             1e7 A m^2 (a large ship) gives 0.003 nT/m, far below the 2 nT/m closed-form gate.
+           position_m 1e7: each world NED coordinate (the acquisition's position bound, beyond
+             the Earth's radius).
+           moment_Am2 1e10: each moment component (the scenario bound; a ship is about 1e6).
+           field_nT 1e6: residual_rms, signal_rms, noise (the magnetometers' full scale).
+           position_sigma_m 1000, moment_sigma_Am2 1e10: square root of each variance of the
+             covariances (variances must also be >= 0; other entries within +-sigma^2): an
+             uncertainty beyond the range or moment full scale says nothing. -->
+    <full_scale range_m="1000" position_m="1e7" moment_Am2="1e10" field_nT="1e6"
+                position_sigma_m="1000" moment_sigma_Am2="1e10"/>
   </localisation>
 </magtensor_component>
