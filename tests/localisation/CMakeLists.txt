@@ -16,6 +16,11 @@ if(TARGET magtensor_localisation_logic)
     SOURCES component_test.cpp
     LIBS magtensor_localisation_logic magtensor_scenario
     LABELS localisation)
+  # Output full scale of the estimates and the target list (issue 10), no DDS.
+  magtensor_add_gtest(magtensor-test-localisation-output-check
+    SOURCES output_check_test.cpp
+    LIBS magtensor_localisation_logic
+    LABELS localisation)
 endif()
 
 # The localisation process with the others on loopback, own DDS domain (150).
@@ -34,6 +39,13 @@ if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/t
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_targets)
   set_tests_properties(localisation.multiprocess_target_list_over_dds PROPERTIES
     TIMEOUT 400 LABELS "localisation;multiprocess")
+  # Output full scale over DDS (issue 10): a localiser with range_m 60 on paper.xml, own domain (158).
+  add_test(NAME localisation.multiprocess_full_scale
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_full_scale.py
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 158
+      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_full_scale)
+  set_tests_properties(localisation.multiprocess_full_scale PROPERTIES
+    TIMEOUT 240 LABELS "localisation;multiprocess;security")
 endif()
 
 # Command-line and config errors are refused with a message naming the option (exit code 2).
@@ -46,6 +58,13 @@ if(TARGET magtensor-localisation)
     COMMAND magtensor-localisation --config ${MAGTENSOR_SOURCE_DIR}/deploy/config/localisation.xml --bogus 1)
   set_tests_properties(localisation.cli_refuses_unknown_option PROPERTIES
     PASS_REGULAR_EXPRESSION "unknown option '--bogus'" LABELS localisation)
+  # A bad <full_scale> (issue 10): exit 2, naming file, line, element and attribute (no DDS).
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME localisation.config_refuses_bad_full_scale
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/config_errors.py
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/config_errors)
+  set_tests_properties(localisation.config_refuses_bad_full_scale PROPERTIES TIMEOUT 120 LABELS "localisation;security")
 endif()
 
 # Google Benchmark of the estimators; the ctest entry is a smoke run only (does it run).

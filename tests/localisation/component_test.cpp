@@ -1,6 +1,9 @@
 // magtensor-localisation's logic without DDS: the stream the compensator and the acquisition
 // publish for the reference scenario (manoeuvre before any calibration, then the pass).
 #include "localisation.hpp"
+#include "output_check.hpp"
+
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -230,6 +233,97 @@ TEST(LocalisationComponent, RefusesOtherArraysStaleCalibrationsAndBadInput) {
   step = loc.offerTensor(st.tensor(500, &st.calibration));
   ASSERT_TRUE(step.no_estimate);
   EXPECT_NE(step.no_estimate->find("no background"), std::string::npos) << *step.no_estimate;
+}
+
+
+// The output full scale (issue 10) on the reference pass: with the range full scale at 60 m the
+// estimates made farther out are refused, every one within it is published exactly as made, and
+// the target closes as usual; with the shipped defaults nothing is refused.
+struct PassOutputs {
+  std::vector<TargetEstimateOutput> estimates;
+  std::vector<std::vector<TargetListEntry>> target_steps;
+};
+PassOutputs runPass() {
+  const Stream& st = stream();
+  TargetLocaliser loc(settings());
+  PassOutputs out;
+  const std::size_t manoeuvre = st.scenario.segment("manoeuvre").samples;
+  for (std::size_t k = 0; k < st.samples.size(); ++k) {
+    if (k == manoeuvre) {
+      EXPECT_FALSE(loc.offerCalibration(st.calibration, st.scenario.array_id));
+    }
+    loc.offerNavigation(st.navigation(k));
+    const LocalisationStep step = loc.offerTensor(st.tensor(k, k < manoeuvre ? nullptr : &st.calibration));
+    if (step.publish) out.estimates.push_back(*step.publish);
+    if (!step.targets.empty()) out.target_steps.push_back(step.targets);
+  }
+  out.target_steps.push_back(loc.finishTargets());
+  return out;
+}
+
+TEST(LocalisationComponent, EstimatesBeyondTheFullScaleAreRefusedAndTheValidOnesAroundThemPublished) {
+  const PassOutputs pass = runPass();
+  OutputGate defaults{OutputFullScale{}};
+  for (const auto& e : pass.estimates) EXPECT_TRUE(defaults.estimate(e).publish) << e.last_sequence;
+  for (const auto& step : pass.target_steps) {
+    const auto s = defaults.targets(step);
+    EXPECT_TRUE(s.refused.empty());
+    EXPECT_EQ(s.writes.size(), step.size());
+  }
+
+  OutputFullScale small;
+  small.range_m = 60.0;
+  OutputGate gate(small);
+  std::size_t refused = 0, published = 0, episodes = 0, ended = 0;
+  for (const auto& e : pass.estimates) {
+    const auto s = gate.estimate(e);
+    if (e.range_m > small.range_m) {
+      ASSERT_FALSE(s.publish) << "estimate at " << e.range_m << " m published";
+      ASSERT_EQ(s.refused.size(), 1u);
+      EXPECT_EQ(s.refused[0].what.field, "range");
+      EXPECT_EQ(s.refused[0].last_sequence, e.last_sequence);
+      episodes += s.refused[0].episode_start;
+      ++refused;
+    } else {
+      EXPECT_TRUE(s.publish) << "estimate at " << e.range_m << " m refused";
+      ++published;
+    }
+    for (const auto& x : s.ended) ended += x.refused;
+  }
+  // The pass comes in from beyond 40 m and leaves again: refusals on both sides of the valid ones.
+  EXPECT_GE(published, 5u);
+  EXPECT_GE(refused, 4u);
+  EXPECT_EQ(episodes, 2u);
+  EXPECT_GT(pass.estimates.front().range_m, small.range_m);
+  EXPECT_GT(pass.estimates.back().range_m, small.range_m);
+  EXPECT_GT(ended, 0u);
+
+  std::size_t open_refused = 0, open_written = 0;
+  std::vector<TargetListEntry> closed;
+  for (const auto& step : pass.target_steps) {
+    const auto s = gate.targets(step);
+    for (const auto& r : s.refused) {
+      EXPECT_EQ(r.what.field, "closest_range");
+      ++open_refused;
+    }
+    for (const auto& w : s.writes) {
+      ASSERT_NE(w.state, TargetListEntry::State::Withdrawn);
+      if (w.state == TargetListEntry::State::Open) {
+        EXPECT_LE(w.target.closest_range_m, small.range_m);
+        ++open_written;
+      } else {
+        closed.push_back(w);
+      }
+    }
+  }
+  EXPECT_GT(open_refused, 0u);
+  EXPECT_GT(open_written, 0u);
+  ASSERT_EQ(closed.size(), 1u);
+  EXPECT_TRUE(closed[0].target.confident()) << closed[0].target.quality;
+  std::printf("range full scale %.0f m: %zu estimates published, %zu refused in %zu episodes; target list: %zu open "
+              "entries written, %zu refused, closed at %.1f m\n",
+              small.range_m, published, refused, episodes, open_written, open_refused,
+              closed[0].target.closest_range_m);
 }
 
 }  // namespace
