@@ -25,6 +25,7 @@ usage: mp_full_scale.py --bin DIR --source DIR --domain N --work DIR
 import json
 import os
 import re
+import shutil
 import sys
 import time
 
@@ -127,6 +128,7 @@ def run(opts, procs):
 
     # A late joiner gets what was published (TRANSIENT_LOCAL: 16 estimates, the list, the status).
     rec_dir = os.path.join(opts.work, "late")
+    shutil.rmtree(rec_dir, ignore_errors=True)  # never read an earlier run's files
     late = start("late-record", "magtensor-record", "record.xml", "--out", rec_dir,
                  "--topics", "target_estimate,target,status", "--duration-ms", "60000")
     deadline = time.monotonic() + 30
