@@ -39,10 +39,11 @@ if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/t
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_targets)
   set_tests_properties(localisation.multiprocess_target_list_over_dds PROPERTIES
     TIMEOUT 400 LABELS "localisation;multiprocess")
-  # Output full scale over DDS (issue 10): a localiser with range_m 60 on paper.xml, own domain (158).
+  # Output full scale over DDS (issue 10): a localiser with range_m 60 on paper.xml, own domain
+  # (63: ids <= 100 keep the RTPS ports below the ephemeral range, idl/TOPICS.md).
   add_test(NAME localisation.multiprocess_full_scale
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_full_scale.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 158
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 63
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_full_scale)
   set_tests_properties(localisation.multiprocess_full_scale PROPERTIES
     TIMEOUT 240 LABELS "localisation;multiprocess;security")
