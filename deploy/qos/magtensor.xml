@@ -736,9 +736,10 @@
          shared memory. Over Fast DDS 2.9.1's SHM transport, secured participants that start
          together sometimes leave one pair that never authenticates: both discover each other,
          neither reports the handshake done or failed, for as long as they run (6 participants
-         started at once: a stuck pair in 7 of 36 runs over SHM, 0 of 12 over this UDP; the
-         secured pipeline: 3 of 90 runs over SHM, 0 of 64 over UDP; notes/10b.md). Vehicle
-         deployments (magtensor_participant) use UDP only already. -->
+         started at once: a stuck pair in 10 of 36 runs over SHM, 0 of 12 over this UDP; the
+         secured pipeline under load: 2 of 90 runs over SHM, 0 of 64 over UDP; notes/10b.md).
+         Not the SHM healthy check: also with its default 1000 ms. Vehicle deployments
+         (magtensor_participant) use UDP only already. -->
     <participant profile_name="magtensor_participant_loopback_secure">
       <rtps>
         <name>magtensor</name>
