@@ -44,3 +44,13 @@ if(TARGET magtensor-localisation)
   set_tests_properties(bench.localisation_live_smoke PROPERTIES LABELS "bench;localisation;multiprocess" TIMEOUT 300
     PASS_REGULAR_EXPRESSION "magtensor-localisation live, 100 Hz, publishing every sample: [0-9]+ samples")
 endif()
+
+# Smoke run of magtensor-bench-pipeline (100 Hz only, no ladder, both transports): both paths
+# deliver every sample and the probe's publication tap stamps them, so the program the README
+# documents keeps working. Its figures are read by people (tests/bench/PIPELINE.md). Domain 219.
+add_test(NAME bench.pipeline_smoke
+  COMMAND magtensor-bench-pipeline --rates 100 --max-rates none --seconds 0.5 --domain 219
+    --out ${CMAKE_CURRENT_BINARY_DIR}/pipeline_smoke.json)
+set_tests_properties(bench.pipeline_smoke PROPERTIES LABELS "bench;multiprocess" TIMEOUT 300
+  FAIL_REGULAR_EXPRESSION "tap missed"
+  PASS_REGULAR_EXPRESSION "shm +sustained zero-loss rate: bare 100 Hz, suite 100 Hz.*udp +sustained zero-loss rate: bare 100 Hz, suite 100 Hz")

@@ -9,12 +9,17 @@
 //          -> magtensor-compensation -> probe
 // The probe (plain Fast DDS) takes tensors and measures latency = reception wall clock -
 // the sample's timestamp, which the bare writer / the feeder set from the wall clock when
-// they hand the sample over (one host, one clock). CPU per sample and peak RSS come from
-// /proc of each process (CPU counted from the first sample to the end of the drain, summed
-// over threads from schedstat; peak RSS = VmHWM).
+// they hand the sample over (one host, one clock), and latency from publication = reception -
+// the first DDS writer's own source timestamp of the raw sample (a best-effort tap reader in
+// the probe, on both paths): the issue's "publication to reception", which leaves out the
+// suite's feeder -> pipe -> acquisition hop that the bare writer does not have. The goals are
+// judged on the latter. CPU per sample and peak RSS come from /proc of each process (CPU
+// summed over threads from schedstat: per sample from the first sample to the end of the
+// drain; % of a core while the samples flow; peak RSS = VmHWM).
 //
 // usage: magtensor-bench-pipeline [--out FILE.json] [--markdown FILE.md] [--seconds S] [--domain D] [--bin DIR]
-//        [--qos FILE] [--scenario FILE] [--transports shm,udp] [--max-rates 2000,5000,...]
+//        [--qos FILE] [--scenario FILE] [--transports shm,udp] [--rates 10,100,1000]
+//        [--max-rates 2000,5000,...|none] (quick A/B runs: --rates 1000 --max-rates none)
 // Internal roles (started by the benchmark itself): writer, relay, probe.
 #include <dirent.h>
 #include <fcntl.h>
@@ -121,7 +126,9 @@ int roleWriter(const std::string& qos, int domain, const std::string& pp, double
       d.topic("magtensor/navigation", fdds::TypeSupport(new magtensor::msg::NavigationStatePubSubType())),
       profileFor("sensor", rate));
   if (!raw || !nav) die("writer: no DataWriter");
-  std::cerr << "event=writer_ready" << std::endl;
+  // Both raw readers (the relay's and the probe's tap), as the acquisition waits for them.
+  for (int i = 0; i < 600 && ml.matched < 2 && !g_stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::cerr << "event=writer_ready raw_readers=" << ml.matched << std::endl;
   std::string go;
   std::getline(std::cin, go);
   magtensor::msg::RawArraySample s;
@@ -185,8 +192,15 @@ int roleRelay(const std::string& qos, int domain, const std::string& pp, double 
 }
 
 // Probe: takes tensors, records latency per sequence; prints one JSON line at SIGTERM.
+// It also taps the raw samples (a best-effort reader of the source's writer, the same on both
+// paths): their SampleInfo.source_timestamp is the moment the first DDS writer (bare writer /
+// magtensor-acquisition) published the sample, Fast DDS's own stamp taken inside write(). So
+// "from publication" excludes what happens before the first DDS write (the suite's feeder ->
+// pipe -> acquisition wake-up and parsing), which the bare writer does not have.
 struct Probe : fdds::DataReaderListener {
-  explicit Probe(long n) : latency(static_cast<std::size_t>(n), -1), leg1(static_cast<std::size_t>(n), -1) {}
+  explicit Probe(long n)
+      : latency(static_cast<std::size_t>(n), -1), leg1(static_cast<std::size_t>(n), -1),
+        received_ns(static_cast<std::size_t>(n), -1), published_ns(static_cast<std::size_t>(n), -1) {}
   void on_data_available(fdds::DataReader* r) override {
     magtensor::msg::TensorSample t;
     fdds::SampleInfo info;
@@ -199,38 +213,76 @@ struct Probe : fdds::DataReaderListener {
       if (seq < latency.size() && latency[seq] < 0) {
         latency[seq] = now - t.source_timestamp_ns();
         leg1[seq] = t.compensation_timestamp_ns() - t.source_timestamp_ns();
+        received_ns[seq] = now;
       }
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     if (s.current_count > 0) std::cerr << "event=probe_matched" << std::endl;
   }
+  struct Tap : fdds::DataReaderListener {
+    explicit Tap(Probe& p) : probe(p) {}
+    void on_data_available(fdds::DataReader* r) override {
+      magtensor::msg::RawArraySample s;
+      fdds::SampleInfo info;
+      while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        const auto seq = s.sequence_number();
+        std::lock_guard<std::mutex> l(probe.m);
+        if (seq < probe.published_ns.size())
+          probe.published_ns[seq] = static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1000000000LL +
+                                    info.source_timestamp.nanosec();
+      }
+    }
+    void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+      if (s.current_count > 0) std::cerr << "event=tap_matched" << std::endl;
+    }
+    Probe& probe;
+  };
   std::mutex m;
   std::vector<std::int64_t> latency;
   std::vector<std::int64_t> leg1;  // source stamp -> the relay's / compensator's write stamp
+  std::vector<std::int64_t> received_ns, published_ns;  // tensor reception, raw DDS publication
   long received = 0;
 };
 
 int roleProbe(const std::string& qos, int domain, const std::string& pp, double rate, long n) {
   Dds d(qos, domain, pp);
   Probe probe(n);
+  Probe::Tap tap(probe);
   auto* r = d.sub->create_datareader_with_profile(
       d.topic("magtensor/tensor", fdds::TypeSupport(new magtensor::msg::TensorSamplePubSubType())),
       profileFor("tensor", rate), &probe, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
   if (!r) die("probe: no reader");
+  // The tap: the raw profile made best effort, so the source's writer keeps no reliability
+  // state (heartbeats, acknowledgments) for it; it only sends one more copy of each sample.
+  fdds::DataReaderQos tq;
+  if (d.sub->get_datareader_qos_from_profile(profileFor("sensor", rate), tq) != ReturnCode_t::RETCODE_OK)
+    die("probe: no reader profile " + profileFor("sensor", rate));
+  tq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  auto* tr = d.sub->create_datareader(
+      d.topic("magtensor/raw_array_sample", fdds::TypeSupport(new magtensor::msg::RawArraySamplePubSubType())), tq,
+      &tap, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+  if (!tr) die("probe: no raw tap reader");
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   r->set_listener(nullptr);
+  tr->set_listener(nullptr);
   std::lock_guard<std::mutex> l(probe.m);
-  std::vector<std::int64_t> got, first;
-  for (std::size_t i = 0; i < probe.latency.size(); ++i)
-    if (probe.latency[i] >= 0) got.push_back(probe.latency[i]), first.push_back(probe.leg1[i]);
-  std::sort(got.begin(), got.end());
-  std::sort(first.begin(), first.end());
-  const double first_median = first.empty() ? 0.0 : first[first.size() / 2] / 1e3;
-  auto q = [&](double p) { return got.empty() ? 0.0 : got[std::min(got.size() - 1, static_cast<std::size_t>(p * got.size()))] / 1e3; };
-  json j{{"received", probe.received}, {"distinct", got.size()}, {"latency_median_us", q(0.5)},
-         {"latency_p99_us", q(0.99)}, {"latency_max_us", got.empty() ? 0.0 : got.back() / 1e3},
-         {"to_middle_write_median_us", first_median}};
+  std::vector<std::int64_t> got, first, pub;
+  for (std::size_t i = 0; i < probe.latency.size(); ++i) {
+    if (probe.latency[i] < 0) continue;
+    got.push_back(probe.latency[i]), first.push_back(probe.leg1[i]);
+    if (probe.published_ns[i] >= 0) pub.push_back(probe.received_ns[i] - probe.published_ns[i]);
+  }
+  for (auto* v : {&got, &first, &pub}) std::sort(v->begin(), v->end());
+  auto q = [](const std::vector<std::int64_t>& v, double p) {
+    return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * v.size()))] / 1e3;
+  };
+  json j{{"received", probe.received}, {"distinct", got.size()}, {"latency_median_us", q(got, 0.5)},
+         {"latency_p99_us", q(got, 0.99)}, {"latency_max_us", got.empty() ? 0.0 : got.back() / 1e3},
+         {"to_middle_write_median_us", q(first, 0.5)}, {"publication_stamped", pub.size()},
+         {"pub_latency_median_us", q(pub, 0.5)}, {"pub_latency_p99_us", q(pub, 0.99)},
+         {"pub_latency_max_us", pub.empty() ? 0.0 : pub.back() / 1e3}};
   std::cout << j.dump() << std::endl;
   return 0;
 }
@@ -349,6 +401,7 @@ struct Options {
   double seconds = 3.0;
   int domain = 210;
   std::vector<std::string> transports{"shm", "udp"};
+  std::vector<double> rates{10, 100, 1000};  // always run (the issue's three rates)
   std::vector<double> max_rates{2000, 5000, 10000, 15000, 20000};
 };
 
@@ -403,7 +456,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
                   "  <topic role=\"raw_sample\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
                   "  <topic role=\"navigation\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
                   "  <acquisition><source kind=\"stream\" stream=\"stdin\"/>\n" +
-                  "    <publish truth=\"false\" wait_for_readers=\"1\" reader_wait_ms=\"20000\"/>\n" +
+                  "    <publish truth=\"false\" wait_for_readers=\"raw_sample=2\" reader_wait_ms=\"20000\"/>\n" +
                   "    <at_end exit=\"false\" drain_ms=\"100\"/></acquisition>\n</magtensor_component>\n");
     cs.push_back(spawn("compensation", {o.bin + "/magtensor-compensation", "--config", dir + "/compensation.xml"}, dir,
                        false));
@@ -414,7 +467,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
     source = &cs[2];
   }
   json res{{"path", path}, {"transport", transport}, {"rate_hz", rate}, {"samples", n}};
-  const bool ready = waitLog(cs[0], "event=probe_matched", 30) &&
+  const bool ready = waitLog(cs[0], "event=probe_matched", 30) && waitLog(cs[0], "event=tap_matched", 30) &&
                      (path == "bare" ? waitLog(*source, "event=writer_ready", 30)
                                      : waitLog(*source, "event=readers_matched", 30));
   if (!ready) {
@@ -438,6 +491,9 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
     }
   }
   const double send_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  // CPU while the samples flow: the load at the stream's rate ("% of a core"); the drain's idle
+  // second below would dilute it. Per sample, the drain's repairs and acknowledgments count too.
+  const double cpu_src_stream = cpuSeconds(source->pid) - cpu0_src, cpu_mid_stream = cpuSeconds(middle->pid) - cpu0_mid;
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // drain: repairs, queues
   const double window_s = std::chrono::duration<double>(Clock::now() - t0).count();  // of the CPU times
   const double cpu_src = cpuSeconds(source->pid) - cpu0_src, cpu_mid = cpuSeconds(middle->pid) - cpu0_mid;
@@ -462,12 +518,21 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   res["latency_p99_us"] = probe["latency_p99_us"];
   res["latency_max_us"] = probe["latency_max_us"];
   res["to_middle_write_median_us"] = probe["to_middle_write_median_us"];
+  res["publication_stamped"] = probe["publication_stamped"];
+  res["pub_latency_median_us"] = probe["pub_latency_median_us"];
+  res["pub_latency_p99_us"] = probe["pub_latency_p99_us"];
+  res["pub_latency_max_us"] = probe["pub_latency_max_us"];
+  if (probe["publication_stamped"].get<long>() < distinct)
+    std::printf("note: the tap missed %ld publication stamps (%s %s %.0f Hz)\n",
+                distinct - probe["publication_stamped"].get<long>(), path.c_str(), transport.c_str(), rate);
   const std::string src_name = path == "bare" ? "writer" : "acquisition";
   const std::string mid_name = path == "bare" ? "relay" : "compensation";
   res["processes"] = {
-      {src_name, {{"cpu_us_per_sample", 1e6 * cpu_src / n}, {"cpu_percent_of_core", 100 * cpu_src / window_s},
+      {src_name, {{"cpu_us_per_sample", 1e6 * cpu_src / n}, {"cpu_percent_of_core", 100 * cpu_src_stream / send_s},
+                  {"cpu_percent_of_core_with_drain", 100 * cpu_src / window_s},
                   {"peak_rss_kib", rss_src}}},
-      {mid_name, {{"cpu_us_per_sample", 1e6 * cpu_mid / n}, {"cpu_percent_of_core", 100 * cpu_mid / window_s},
+      {mid_name, {{"cpu_us_per_sample", 1e6 * cpu_mid / n}, {"cpu_percent_of_core", 100 * cpu_mid_stream / send_s},
+                  {"cpu_percent_of_core_with_drain", 100 * cpu_mid / window_s},
                   {"peak_rss_kib", rss_mid}}},
       {"probe", {{"peak_rss_kib", rss_probe}}}};
   return res;
@@ -478,6 +543,47 @@ double ratio(const json& a, const json& b, const char* k) {
   return a[k].get<double>() / b[k].get<double>();
 }
 
+
+// The issue's goals (issue 8, "Benchmark"), judged on this run's figures. Latency ratios are
+// from publication (the issue's "publication to reception"); the ratios from the hand-over,
+// which include the suite's pipe hop, are in the table beside them.
+json judgeGoals(const json& all) {
+  json rows = json::array();
+  auto fmt = [](double v, int prec) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.*f", prec, v);
+    return std::string(b);
+  };
+  for (const auto& [tr, m] : all["max_zero_loss"].items()) {
+    const double suite = m["suite_max_zero_loss_hz"], bare = m["bare_max_zero_loss_hz"];
+    rows.push_back({{"transport", tr}, {"goal", "sustained rate with zero loss >= 5000 Hz"},
+                    {"figure", fmt(suite, 0) + " Hz"}, {"met", suite >= 5000}});
+    rows.push_back({{"transport", tr}, {"goal", "zero-loss rate >= 0.9 of the bare relay's"},
+                    {"figure", fmt(suite, 0) + " / " + fmt(bare, 0) + " Hz"}, {"met", bare > 0 && suite >= 0.9 * bare}});
+    for (const auto& r : all["runs"]) {
+      if (r["transport"] != tr || r["bare"].is_null() || r["suite"].is_null() || r["suite"].contains("error") ||
+          r["bare"].contains("error"))
+        continue;
+      const double rate = r["rate_hz"];
+      const std::string at = " at " + fmt(rate, 0) + " Hz";
+      if (rate == 100 || rate == 1000) {
+        const double med = ratio(r["suite"], r["bare"], "pub_latency_median_us");
+        const double p99 = ratio(r["suite"], r["bare"], "pub_latency_p99_us");
+        rows.push_back({{"transport", tr}, {"goal", "latency median from publication <= 1.3x bare" + at},
+                        {"figure", fmt(med, 2) + "x"}, {"met", med <= 1.3}});
+        rows.push_back({{"transport", tr}, {"goal", "latency p99 from publication <= 2x bare" + at},
+                        {"figure", fmt(p99, 2) + "x"}, {"met", p99 <= 2.0}});
+      }
+      if (rate == 1000) {
+        const double c = r["suite"]["processes"]["compensation"]["cpu_percent_of_core"];
+        const double relay = r["bare"]["processes"]["relay"]["cpu_percent_of_core"];
+        rows.push_back({{"transport", tr}, {"goal", "compensation < 5 % of one core" + at},
+                        {"figure", fmt(c, 1) + " % (bare relay " + fmt(relay, 1) + " %)"}, {"met", c < 5.0}});
+      }
+    }
+  }
+  return rows;
+}
 
 // The results table of the README's benchmark page, from the same figures as the JSON.
 void writeMarkdown(const std::string& path, const json& all) {
@@ -513,15 +619,21 @@ void writeMarkdown(const std::string& path, const json& all) {
        "suite = text lines on a pipe -> magtensor-acquisition -> magtensor-compensation -> probe. Same types, "
        "same QoS profiles (`*_10hz`, `*_100hz`, `*_1khz` by rate). Latency = probe's reception wall clock - "
        "the sample's wall-clock timestamp set when the bare writer / the feeder hands it over (one host, one "
-       "clock), in µs; \"to middle write\" = the same up to the relay's / compensator's write stamp "
+       "clock), in µs; \"from publication\" = the same reception time - the moment the first DDS writer (bare "
+       "writer / magtensor-acquisition) published the raw sample (Fast DDS's source timestamp, taken inside "
+       "write(); the probe reads it from a best-effort tap on the raw topic, on both paths): the issue's "
+       "publication -> reception, without the suite's feeder -> pipe -> acquisition hop (a process wake-up and "
+       "a parse) that the bare writer, which stamps its own samples, does not have; \"to middle write\" = the same up to the relay's / compensator's write stamp "
        "(TensorSample.compensation_timestamp_ns): the part of the path before the middle process publishes. "
-       "CPU = CPU time of the process (all threads) from the first sample to 1 s after the last, per sample; "
-       "% of a core = that CPU time over the same window. ratio = suite / bare.\n\n";
+       "CPU µs/sample = CPU time of the process (all threads) from the first sample to 1 s after the last "
+       "(the drain: last repairs and acknowledgments), per sample; % of a core = CPU time while the samples "
+       "flow (first to last sample) over that time, i.e. the load at the stream's rate. ratio = suite / bare.\n\n";
   f << "| transport | rate (Hz) | lost bare / suite | median µs bare / suite (ratio) | p99 µs bare / suite (ratio) "
-       "| max µs bare / suite | median µs to middle write bare / suite | CPU µs/sample writer / acquisition "
-       "| CPU µs/sample relay / compensation | compensation % of a core "
+       "| max µs bare / suite | median µs from publication bare / suite (ratio) "
+       "| p99 µs from publication bare / suite (ratio) | median µs to middle write bare / suite | CPU µs/sample writer / acquisition "
+       "| CPU µs/sample relay / compensation | % of a core relay / compensation "
        "| peak RSS MiB writer, relay / acquisition, compensation |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : all["runs"]) {
     const json& b = r["bare"];
     const json& s = r["suite"];
@@ -536,11 +648,15 @@ void writeMarkdown(const std::string& path, const json& all) {
       << num(s, "lost") << " | " << num(b, "latency_median_us") << " / " << num(s, "latency_median_us") << " ("
       << rat(s, b, "latency_median_us") << ") | " << num(b, "latency_p99_us") << " / " << num(s, "latency_p99_us")
       << " (" << rat(s, b, "latency_p99_us") << ") | " << num(b, "latency_max_us") << " / "
-      << num(s, "latency_max_us") << " | " << num(b, "to_middle_write_median_us") << " / "
+      << num(s, "latency_max_us") << " | " << num(b, "pub_latency_median_us") << " / "
+      << num(s, "pub_latency_median_us") << " (" << rat(s, b, "pub_latency_median_us") << ") | "
+      << num(b, "pub_latency_p99_us") << " / " << num(s, "pub_latency_p99_us") << " ("
+      << rat(s, b, "pub_latency_p99_us") << ") | " << num(b, "to_middle_write_median_us") << " / "
       << num(s, "to_middle_write_median_us") << " | " << proc(b, "writer", "cpu_us_per_sample", 1) << " / "
       << proc(s, "acquisition", "cpu_us_per_sample", 1) << " | " << proc(b, "relay", "cpu_us_per_sample", 1) << " / "
       << proc(s, "compensation", "cpu_us_per_sample", 1) << " | "
-      << proc(s, "compensation", "cpu_percent_of_core", 1) << " | " << rss(b, "writer", "relay") << " / "
+      << proc(b, "relay", "cpu_percent_of_core", 1) << " / " << proc(s, "compensation", "cpu_percent_of_core", 1)
+      << " | " << rss(b, "writer", "relay") << " / "
       << rss(s, "acquisition", "compensation") << " |\n";
   }
   f << "\nHighest rate with zero loss (the ladder stops at its top rate, or at the first loss):\n\n"
@@ -548,6 +664,11 @@ void writeMarkdown(const std::string& path, const json& all) {
   for (const auto& [tr, m] : all["max_zero_loss"].items())
     f << "| " << tr << " | " << num(m, "bare_max_zero_loss_hz") << " | " << num(m, "suite_max_zero_loss_hz") << " | "
       << num(m, "ratio", 2) << " |\n";
+  f << "\nThe issue's goals judged on this run (latency ratios from publication):\n\n"
+    << "| transport | goal | this run | met |\n|---|---|---|---|\n";
+  for (const auto& g : all["goals"])
+    f << "| " << g["transport"].get<std::string>() << " | " << g["goal"].get<std::string>() << " | "
+      << g["figure"].get<std::string>() << " | " << (g["met"].get<bool>() ? "yes" : "**no**") << " |\n";
 }
 
 int orchestrate(const Options& o) {
@@ -573,12 +694,12 @@ int orchestrate(const Options& o) {
     std::strftime(b, sizeof b, "%Y-%m-%dT%H:%MZ", std::gmtime(&t));
     return std::string(b);
   }();
-  std::printf("%-6s %-8s %-6s | %-22s | %-22s | %-22s | %s\n", "trans", "rate_Hz", "", "loss bare/suite",
-              "median us bare/suite", "p99 us bare/suite", "cpu us/sample writer|relay vs acq|comp");
+  std::printf("%-6s %-8s %-6s | %-22s | %-22s | %-22s | %-22s | %s\n", "trans", "rate_Hz", "", "loss bare/suite",
+              "median us bare/suite", "p99 us bare/suite", "from-pub median b/s", "cpu us/sample writer|relay vs acq|comp");
   json summary = json::object();
   for (const auto& tr : o.transports) {
     double best_bare = 0, best_suite = 0;
-    std::vector<double> rates{10, 100, 1000};
+    std::vector<double> rates = o.rates;
     bool ladder_bare = true, ladder_suite = true;
     for (double mr : o.max_rates) rates.push_back(mr);
     for (double rate : rates) {
@@ -595,6 +716,8 @@ int orchestrate(const Options& o) {
       if (!b.is_null() && !s.is_null()) {
         pair["ratio_median"] = ratio(s, b, "latency_median_us");
         pair["ratio_p99"] = ratio(s, b, "latency_p99_us");
+        pair["ratio_pub_median"] = ratio(s, b, "pub_latency_median_us");
+        pair["ratio_pub_p99"] = ratio(s, b, "pub_latency_p99_us");
       }
       all["runs"].push_back(pair);
       auto f = [](const json& j, const char* k) {
@@ -606,9 +729,10 @@ int orchestrate(const Options& o) {
         std::snprintf(b, sizeof b, "%.1f", j["processes"][p]["cpu_us_per_sample"].get<double>());
         return std::string(b);
       };
-      std::printf("%-6s %-8.0f %-6s | %10s / %-9s | %10s / %-9s | %10s / %-9s | %s|%s vs %s|%s\n", tr.c_str(), rate, "",
-                  f(b, "lost").c_str(), f(s, "lost").c_str(), f(b, "latency_median_us").c_str(),
+      std::printf("%-6s %-8.0f %-6s | %10s / %-9s | %10s / %-9s | %10s / %-9s | %10s / %-9s | %s|%s vs %s|%s\n",
+                  tr.c_str(), rate, "", f(b, "lost").c_str(), f(s, "lost").c_str(), f(b, "latency_median_us").c_str(),
                   f(s, "latency_median_us").c_str(), f(b, "latency_p99_us").c_str(), f(s, "latency_p99_us").c_str(),
+                  f(b, "pub_latency_median_us").c_str(), f(s, "pub_latency_median_us").c_str(),
                   cpu(b, "writer").c_str(), cpu(b, "relay").c_str(), cpu(s, "acquisition").c_str(),
                   cpu(s, "compensation").c_str());
       std::fflush(stdout);
@@ -620,6 +744,10 @@ int orchestrate(const Options& o) {
                 best_suite, best_bare > 0 ? best_suite / best_bare : NAN);
   }
   all["max_zero_loss"] = summary;
+  all["goals"] = judgeGoals(all);
+  for (const auto& g : all["goals"])
+    std::printf("goal %-4s %-60s %-32s %s\n", g["transport"].get<std::string>().c_str(), g["goal"].get<std::string>().c_str(),
+                g["figure"].get<std::string>().c_str(), g["met"].get<bool>() ? "met" : "NOT MET");
   if (!o.markdown.empty()) writeMarkdown(o.markdown, all);
   if (!o.out.empty()) {
     std::ofstream f(o.out);
@@ -675,16 +803,30 @@ int main(int argc, char** argv) {
     else if (a == "--qos") o.qos = val();
     else if (a == "--scenario") o.scenario = val();
     else if (a == "--transports") o.transports = list(val());
-    else if (a == "--max-rates") {
+    else if (a == "--rates") {
+      o.rates.clear();
+      for (const auto& r : list(val())) o.rates.push_back(std::atof(r.c_str()));
+    } else if (a == "--max-rates") {
       o.max_rates.clear();
-      for (const auto& r : list(val())) o.max_rates.push_back(std::atof(r.c_str()));
+      const std::string v = val();
+      if (v != "none")
+        for (const auto& r : list(v)) o.max_rates.push_back(std::atof(r.c_str()));
     } else if (a == "--help" || a == "-h") {
       std::printf("usage: magtensor-bench-pipeline [--out FILE.json] [--markdown FILE.md] [--seconds S] [--domain D] [--bin DIR]\n"
-                  "       [--qos FILE] [--scenario FILE] [--transports shm,udp] [--max-rates 2000,5000,...]\n");
+                  "       [--qos FILE] [--scenario FILE] [--transports shm,udp] [--rates 10,100,1000]\n"
+                  "       [--max-rates 2000,5000,...|none]\n");
       return 0;
     } else die("unknown option " + a);
   }
   if (o.seconds <= 0) die("--seconds must be positive");
+  // The components resolve their config's paths from the config's own directory (a temporary
+  // one): hand them absolute paths.
+  for (auto* f : {&o.qos, &o.scenario}) {
+    char* abs = realpath(f->c_str(), nullptr);
+    if (!abs) die("cannot open " + *f);
+    *f = abs;
+    std::free(abs);
+  }
   char tmpl[] = "/tmp/magtensor-bench-XXXXXX";
   if (!mkdtemp(tmpl)) die("mkdtemp");
   o.work = tmpl;
