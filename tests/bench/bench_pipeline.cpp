@@ -11,7 +11,7 @@
 // the sample's timestamp, which the bare writer / the feeder set from the wall clock when
 // they hand the sample over (one host, one clock), and latency from publication = reception -
 // the first DDS writer's own source timestamp of the raw sample (a best-effort tap reader in
-// the probe, on both paths): the "publication to reception", which leaves out the
+// the probe, on both paths, up to 1 kHz): the "publication to reception", which leaves out the
 // suite's feeder -> pipe -> acquisition hop that the bare writer does not have. The goals are
 // judged on the latter. CPU per sample and peak RSS come from /proc of each process (CPU
 // summed over threads from schedstat: per sample from the first sample to the end of the
@@ -116,7 +116,7 @@ struct MatchCounter : fdds::DataWriterListener, fdds::DataReaderListener {
 };
 
 // Writer: waits for "go" on stdin, then publishes N samples at the rate with absolute deadlines.
-int roleWriter(const std::string& qos, int domain, const std::string& pp, double rate, long n) {
+int roleWriter(const std::string& qos, int domain, const std::string& pp, double rate, long n, int raw_readers) {
   Dds d(qos, domain, pp);
   MatchCounter ml;
   auto* raw = d.pub->create_datawriter_with_profile(
@@ -126,8 +126,8 @@ int roleWriter(const std::string& qos, int domain, const std::string& pp, double
       d.topic("magtensor/navigation", fdds::TypeSupport(new magtensor::msg::NavigationStatePubSubType())),
       profileFor("sensor", rate));
   if (!raw || !nav) die("writer: no DataWriter");
-  // Both raw readers (the relay's and the probe's tap), as the acquisition waits for them.
-  for (int i = 0; i < 600 && ml.matched < 2 && !g_stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Every raw reader (the relay's, and the probe's tap if any), as the acquisition waits for them.
+  for (int i = 0; i < 600 && ml.matched < raw_readers && !g_stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::cerr << "event=writer_ready raw_readers=" << ml.matched << std::endl;
   std::string go;
   std::getline(std::cin, go);
@@ -246,7 +246,7 @@ struct Probe : fdds::DataReaderListener {
   long received = 0;
 };
 
-int roleProbe(const std::string& qos, int domain, const std::string& pp, double rate, long n) {
+int roleProbe(const std::string& qos, int domain, const std::string& pp, double rate, long n, bool with_tap) {
   Dds d(qos, domain, pp);
   Probe probe(n);
   Probe::Tap tap(probe);
@@ -256,17 +256,20 @@ int roleProbe(const std::string& qos, int domain, const std::string& pp, double 
   if (!r) die("probe: no reader");
   // The tap: the raw profile made best effort, so the source's writer keeps no reliability
   // state (heartbeats, acknowledgments) for it; it only sends one more copy of each sample.
-  fdds::DataReaderQos tq;
-  if (d.sub->get_datareader_qos_from_profile(profileFor("sensor", rate), tq) != ReturnCode_t::RETCODE_OK)
-    die("probe: no reader profile " + profileFor("sensor", rate));
-  tq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
-  auto* tr = d.sub->create_datareader(
-      d.topic("magtensor/raw_array_sample", fdds::TypeSupport(new magtensor::msg::RawArraySamplePubSubType())), tq,
-      &tap, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
-  if (!tr) die("probe: no raw tap reader");
+  fdds::DataReader* tr = nullptr;
+  if (with_tap) {
+    fdds::DataReaderQos tq;
+    if (d.sub->get_datareader_qos_from_profile(profileFor("sensor", rate), tq) != ReturnCode_t::RETCODE_OK)
+      die("probe: no reader profile " + profileFor("sensor", rate));
+    tq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    tr = d.sub->create_datareader(
+        d.topic("magtensor/raw_array_sample", fdds::TypeSupport(new magtensor::msg::RawArraySamplePubSubType())), tq,
+        &tap, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+    if (!tr) die("probe: no raw tap reader");
+  }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   r->set_listener(nullptr);
-  tr->set_listener(nullptr);
+  if (tr) tr->set_listener(nullptr);
   std::lock_guard<std::mutex> l(probe.m);
   std::vector<std::int64_t> got, first, pub;
   for (std::size_t i = 0; i < probe.latency.size(); ++i) {
@@ -433,13 +436,17 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   mkdir(dir.c_str(), 0755);
   const std::string dom = std::to_string(o.domain);
   const std::string r = std::to_string(rate), ns = std::to_string(n);
+  // The tap only where the latency goals are judged (10 Hz .. 1 kHz): in the ladder its extra
+  // copy of every sample would lower the rate both paths sustain.
+  const bool tap = rate <= 1000;
+  const std::string readers = tap ? "2" : "1";
   std::vector<Child> cs;
-  cs.push_back(spawn("probe", {self, "probe", o.qos, dom, pp, r, ns}, dir, false));
+  cs.push_back(spawn("probe", {self, "probe", o.qos, dom, pp, r, ns, tap ? "tap" : "no-tap"}, dir, false));
   Child* source = nullptr;
   Child* middle = nullptr;
   if (path == "bare") {
     cs.push_back(spawn("relay", {self, "relay", o.qos, dom, pp, r}, dir, false));
-    cs.push_back(spawn("writer", {self, "writer", o.qos, dom, pp, r, ns}, dir, true));
+    cs.push_back(spawn("writer", {self, "writer", o.qos, dom, pp, r, ns, readers}, dir, true));
     middle = &cs[1];
     source = &cs[2];
   } else {
@@ -456,7 +463,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
                   "  <topic role=\"raw_sample\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
                   "  <topic role=\"navigation\" profile=\"" + profileFor("sensor", rate) + "\"/>\n" +
                   "  <acquisition><source kind=\"stream\" stream=\"stdin\"/>\n" +
-                  "    <publish truth=\"false\" wait_for_readers=\"raw_sample=2\" reader_wait_ms=\"20000\"/>\n" +
+                  "    <publish truth=\"false\" wait_for_readers=\"raw_sample=" + readers + "\" reader_wait_ms=\"20000\"/>\n" +
                   "    <at_end exit=\"false\" drain_ms=\"100\"/></acquisition>\n</magtensor_component>\n");
     cs.push_back(spawn("compensation", {o.bin + "/magtensor-compensation", "--config", dir + "/compensation.xml"}, dir,
                        false));
@@ -467,7 +474,7 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
     source = &cs[2];
   }
   json res{{"path", path}, {"transport", transport}, {"rate_hz", rate}, {"samples", n}};
-  const bool ready = waitLog(cs[0], "event=probe_matched", 30) && waitLog(cs[0], "event=tap_matched", 30) &&
+  const bool ready = waitLog(cs[0], "event=probe_matched", 30) && (!tap || waitLog(cs[0], "event=tap_matched", 30)) &&
                      (path == "bare" ? waitLog(*source, "event=writer_ready", 30)
                                      : waitLog(*source, "event=readers_matched", 30));
   if (!ready) {
@@ -518,13 +525,15 @@ json runOnce(const Options& o, const std::string& path, const std::string& trans
   res["latency_p99_us"] = probe["latency_p99_us"];
   res["latency_max_us"] = probe["latency_max_us"];
   res["to_middle_write_median_us"] = probe["to_middle_write_median_us"];
-  res["publication_stamped"] = probe["publication_stamped"];
-  res["pub_latency_median_us"] = probe["pub_latency_median_us"];
-  res["pub_latency_p99_us"] = probe["pub_latency_p99_us"];
-  res["pub_latency_max_us"] = probe["pub_latency_max_us"];
-  if (probe["publication_stamped"].get<long>() < distinct)
-    std::printf("note: the tap missed %ld publication stamps (%s %s %.0f Hz)\n",
-                distinct - probe["publication_stamped"].get<long>(), path.c_str(), transport.c_str(), rate);
+  if (tap) {
+    res["publication_stamped"] = probe["publication_stamped"];
+    res["pub_latency_median_us"] = probe["pub_latency_median_us"];
+    res["pub_latency_p99_us"] = probe["pub_latency_p99_us"];
+    res["pub_latency_max_us"] = probe["pub_latency_max_us"];
+    if (probe["publication_stamped"].get<long>() < distinct)
+      std::printf("note: the tap missed %ld publication stamps (%s %s %.0f Hz)\n",
+                  distinct - probe["publication_stamped"].get<long>(), path.c_str(), transport.c_str(), rate);
+  }
   const std::string src_name = path == "bare" ? "writer" : "acquisition";
   const std::string mid_name = path == "bare" ? "relay" : "compensation";
   res["processes"] = {
@@ -621,7 +630,8 @@ void writeMarkdown(const std::string& path, const json& all) {
        "the sample's wall-clock timestamp set when the bare writer / the feeder hands it over (one host, one "
        "clock), in µs; \"from publication\" = the same reception time - the moment the first DDS writer (bare "
        "writer / magtensor-acquisition) published the raw sample (Fast DDS's source timestamp, taken inside "
-       "write(); the probe reads it from a best-effort tap on the raw topic, on both paths): the issue's "
+       "write(); the probe reads it from a best-effort tap on the raw topic, on both paths, at the rates up to "
+       "1 kHz only: in the ladder its extra copy of each sample would lower the rate both paths sustain): the issue's "
        "publication -> reception, without the suite's feeder -> pipe -> acquisition hop (a process wake-up and "
        "a parse) that the bare writer, which stamps its own samples, does not have; \"to middle write\" = the same up to the relay's / compensator's write stamp "
        "(TensorSample.compensation_timestamp_ns): the part of the path before the middle process publishes. "
@@ -770,11 +780,12 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   const std::string role = argc > 1 ? argv[1] : "";
-  if (role == "writer" && argc == 7)
-    return roleWriter(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]));
+  if (role == "writer" && argc == 8)
+    return roleWriter(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]), std::atoi(argv[7]));
   if (role == "relay" && argc == 6) return roleRelay(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]));
-  if (role == "probe" && argc == 7)
-    return roleProbe(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]));
+  if (role == "probe" && argc == 8)
+    return roleProbe(argv[2], std::atoi(argv[3]), argv[4], std::atof(argv[5]), std::atol(argv[6]),
+                     std::string(argv[7]) == "tap");
 
   Options o;
   char exe[4096] = {0};
