@@ -287,6 +287,15 @@ int roleProbe(const std::string& qos, int domain, const std::string& pp, double 
          {"pub_latency_median_us", q(pub, 0.5)}, {"pub_latency_p99_us", q(pub, 0.99)},
          {"pub_latency_max_us", pub.empty() ? 0.0 : pub.back() / 1e3}};
   std::cout << j.dump() << std::endl;
+  // Every sample's figures, for looking into a tail (next to the process logs).
+  if (const char* f = std::getenv("MAGTENSOR_BENCH_SAMPLES")) {
+    std::ofstream out(f);
+    out << "sequence,received_ns,latency_ns,from_publication_ns\n";
+    for (std::size_t i = 0; i < probe.latency.size(); ++i)
+      if (probe.latency[i] >= 0)
+        out << i << "," << probe.received_ns[i] << "," << probe.latency[i] << ","
+            << (probe.published_ns[i] >= 0 ? probe.received_ns[i] - probe.published_ns[i] : -1) << "\n";
+  }
   return 0;
 }
 
@@ -309,6 +318,7 @@ Child spawn(const std::string& name, const std::vector<std::string>& args, const
   c.pid = fork();
   if (c.pid < 0) die("fork");
   if (c.pid == 0) {
+    if (name == "probe") setenv("MAGTENSOR_BENCH_SAMPLES", (dir + "/samples.csv").c_str(), 1);
     if (pipe_stdin) {
       dup2(fds[0], 0);
       close(fds[0]);
@@ -429,7 +439,8 @@ std::string line(long i, std::int64_t ts) {
 
 // One pipeline at one rate. Returns the figures (or {"error": ...}).
 json runOnce(const Options& o, const std::string& path, const std::string& transport, double rate) {
-  const long n = std::max(50L, static_cast<long>(std::llround(rate * o.seconds)));  // p99 of >= 50
+  // p99 of at least 1000 samples (the 10th largest) where the p99 goals are judged (100 Hz and up).
+  const long n = std::max(rate >= 100 ? 1000L : 50L, static_cast<long>(std::llround(rate * o.seconds)));
   const std::string pp = participantProfile(transport);
   const std::string self = o.bin + "/magtensor-bench-pipeline";
   const std::string dir = o.work + "/" + path + "-" + transport + "-" + std::to_string(static_cast<long>(rate));
@@ -623,7 +634,8 @@ void writeMarkdown(const std::string& path, const json& all) {
     << "), load average " << all["load_average_at_start"].get<std::string>()
     << " at the start: the machine was shared with other work while it ran, so the tails "
        "(p99, max) are noisy; "
-    << all["seconds_per_run"].get<double>() << " s per run (at least 50 samples).\n\n"
+    << all["seconds_per_run"].get<double>()
+    << " s per run, at least 1000 samples at 100 Hz and above (the p99 is the 10th largest), 50 at 10 Hz.\n\n"
     << "bare = plain Fast DDS writer -> relay (RawArraySample in, TensorSample out, no arithmetic) -> probe; "
        "suite = text lines on a pipe -> magtensor-acquisition -> magtensor-compensation -> probe. Same types, "
        "same QoS profiles (`*_10hz`, `*_100hz`, `*_1khz` by rate). Latency = probe's reception wall clock - "
