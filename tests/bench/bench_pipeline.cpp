@@ -576,9 +576,11 @@ json judgeGoals(const json& all) {
   };
   for (const auto& [tr, m] : all["max_zero_loss"].items()) {
     const double suite = m["suite_max_zero_loss_hz"], bare = m["bare_max_zero_loss_hz"];
-    rows.push_back({{"transport", tr}, {"goal", "sustained rate with zero loss >= 5000 Hz"},
+    bool ladder = false;  // the rate goals need the rising rates (not run with --max-rates none)
+    for (const auto& r : all["runs"]) ladder = ladder || (r["transport"] == tr && r["rate_hz"].get<double>() > 1000);
+    if (ladder) rows.push_back({{"transport", tr}, {"goal", "sustained rate with zero loss >= 5000 Hz"},
                     {"figure", fmt(suite, 0) + " Hz"}, {"met", suite >= 5000}});
-    rows.push_back({{"transport", tr}, {"goal", "zero-loss rate >= 0.9 of the bare relay's"},
+    if (ladder) rows.push_back({{"transport", tr}, {"goal", "zero-loss rate >= 0.9 of the bare relay's"},
                     {"figure", fmt(suite, 0) + " / " + fmt(bare, 0) + " Hz"}, {"met", bare > 0 && suite >= 0.9 * bare}});
     for (const auto& r : all["runs"]) {
       if (r["transport"] != tr || r["bare"].is_null() || r["suite"].is_null() || r["suite"].contains("error") ||
