@@ -34,12 +34,12 @@ endif()
 # A live magtensor-localisation publishing every sample of a 100 Hz survey in real time, over
 # DDS, CPU from /proc (issue 12; localisation_live.py, README "Localisation speed"). The ctest
 # entry is a short smoke run (it must have run and kept up); the README figure is the default
-# 6 000-sample run. Own DDS domain 152.
+# 6 000-sample run. Own DDS domain 72.
 if(TARGET magtensor-localisation)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME bench.localisation_live_smoke
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/localisation_live.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 152
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 72
       --work ${CMAKE_CURRENT_BINARY_DIR}/localisation_live --samples 500)
   set_tests_properties(bench.localisation_live_smoke PROPERTIES LABELS "bench;localisation;multiprocess" TIMEOUT 300
     PASS_REGULAR_EXPRESSION "magtensor-localisation live, 100 Hz, publishing every sample: [0-9]+ samples")
@@ -47,9 +47,9 @@ endif()
 
 # Smoke run of magtensor-bench-pipeline (100 Hz only, no ladder, both transports): both paths
 # deliver every sample and the probe's publication tap stamps them, so the program the README
-# documents keeps working. Its figures are read by people (tests/bench/PIPELINE.md). Domain 219.
+# documents keeps working. Its figures are read by people (tests/bench/PIPELINE.md). Domain 73.
 add_test(NAME bench.pipeline_smoke
-  COMMAND magtensor-bench-pipeline --rates 100 --max-rates none --seconds 0.5 --domain 219
+  COMMAND magtensor-bench-pipeline --rates 100 --max-rates none --seconds 0.5 --domain 73
     --out ${CMAKE_CURRENT_BINARY_DIR}/pipeline_smoke.json)
 set_tests_properties(bench.pipeline_smoke PROPERTIES LABELS "bench;multiprocess" TIMEOUT 300
   FAIL_REGULAR_EXPRESSION "tap missed"

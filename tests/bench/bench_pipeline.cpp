@@ -412,7 +412,7 @@ void stopAll(std::vector<Child>& cs) {
 struct Options {
   std::string bin, qos, scenario, out, markdown, work;
   double seconds = 3.0;
-  int domain = 210;
+  int domain = 74;
   std::vector<std::string> transports{"shm", "udp"};
   std::vector<double> rates{10, 100, 1000};  // always run (the three rates)
   std::vector<double> max_rates{2000, 5000, 10000, 15000, 20000};

@@ -48,8 +48,8 @@ foreach(tree "${BUILD}/bin/" "${SOURCE}/deploy/")
 endforeach()
 # A component given a config by name only reads the installed one, and that config's QoS file
 # (../qos/magtensor.xml relative to it) is the installed one: the monitor on the loopback
-# profile for a moment, in a domain no other test uses (199).
-execute_process(COMMAND ${PREFIX}/bin/magtensor-monitor --config monitor.xml --domain 199
+# profile for a moment, in a domain no other test uses (99).
+execute_process(COMMAND ${PREFIX}/bin/magtensor-monitor --config monitor.xml --domain 99
     --participant-profile magtensor_participant_loopback --duration-ms 200
   WORKING_DIRECTORY ${scratch} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err TIMEOUT 30)
 if(NOT rc EQUAL 0)

@@ -23,19 +23,19 @@ if(TARGET magtensor_localisation_logic)
     LABELS localisation)
 endif()
 
-# The localisation process with the others on loopback, own DDS domain (150).
+# The localisation process with the others on loopback, own DDS domain (70).
 if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/tools/magtensor_launch.py)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME localisation.multiprocess_estimates_over_dds
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_localisation.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 150
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 70
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_localisation)
   set_tests_properties(localisation.multiprocess_estimates_over_dds PROPERTIES
     TIMEOUT 240 LABELS "localisation;multiprocess")
-  # The target list over DDS on deploy/scenarios/targets.xml, own domain (151; issue 12).
+  # The target list over DDS on deploy/scenarios/targets.xml, own domain (71; issue 12).
   add_test(NAME localisation.multiprocess_target_list_over_dds
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_targets.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 151
+      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 71
       --work ${CMAKE_CURRENT_BINARY_DIR}/mp_targets)
   set_tests_properties(localisation.multiprocess_target_list_over_dds PROPERTIES
     TIMEOUT 400 LABELS "localisation;multiprocess")

@@ -7,19 +7,19 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_executable(magtensor-test-foreign-writer foreign_writer.cpp)
 target_link_libraries(magtensor-test-foreign-writer PRIVATE magtensor_idl)
 set(mp_cases
-  sequences_and_offline_equality 110
-  late_compensator 111
-  identifier_takeover 112
-  replay_and_stream 113
-  cli_and_config_errors 114
-  liveliness_of_a_killed_component 115
-  requests_drive_segments 116
-  real_time_pacing 117
-  frozen_tensor_reader 181
-  fast_replay_slow_tensor_reader 184
-  incompatible_foreign_writer 182
-  deadline_when_paused 183
-  vehicle_eddy_offline_equality 187)
+  sequences_and_offline_equality 20
+  late_compensator 21
+  identifier_takeover 22
+  replay_and_stream 23
+  cli_and_config_errors 24
+  liveliness_of_a_killed_component 25
+  requests_drive_segments 26
+  real_time_pacing 27
+  frozen_tensor_reader 28
+  fast_replay_slow_tensor_reader 29
+  incompatible_foreign_writer 30
+  deadline_when_paused 31
+  vehicle_eddy_offline_equality 32)
 while(mp_cases)
   list(POP_FRONT mp_cases name domain)
   add_test(NAME multiprocess.${name}

@@ -8,14 +8,14 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(magtensor-test-inject PRIVATE magtensor_dds nlohmann_json::nlohmann_json)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(security_cases
-  secured_pipeline 171
-  calibration_attacks 173
-  capture 174  # capture uses 174 and 175
-  calibration_persisted 176
-  bad_inputs 177
-  output_files 178
-  supervisor_shm 179
-  status_identity 180)
+  secured_pipeline 40
+  calibration_attacks 42
+  capture 44  # capture uses 44 and 45
+  calibration_persisted 46
+  bad_inputs 47
+  output_files 48
+  supervisor_shm 49
+  status_identity 50)
 while(security_cases)
   list(POP_FRONT security_cases name domain)
   add_test(NAME security.${name}

@@ -15,7 +15,7 @@ maximum, and the growth rate after warm-up (least-squares slope, MiB per hour). 
 process grows after warm-up by more than --tolerance-mib (default 2 MiB) or when samples were
 lost between the acquisition and the compensator.
 
-usage: /work/wt/isolated python3 tests/soak/memory.py --build build [--minutes 10] [--domain 191]
+usage: /work/wt/isolated python3 tests/soak/memory.py --build build [--minutes 10] [--domain 81]
 """
 import argparse
 import json
@@ -87,7 +87,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(SOURCE, "build"))
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--rate-factor", type=float, default=10.0)
-    ap.add_argument("--domain", type=int, default=191)
+    ap.add_argument("--domain", type=int, default=81)
     ap.add_argument("--interval", type=float, default=10.0, help="seconds between RSS samples")
     ap.add_argument("--warmup", type=float, default=120.0, help="seconds of stream before 'after warm-up'")
     ap.add_argument("--tolerance-mib", type=float, default=2.0)

@@ -10,7 +10,7 @@ minute, at the end, and after every run with the localiser's history/quiet-sampl
 Fails if any process grows by more than 1 MB after warm-up (the run after the localiser's
 bounded history, history_samples, is full).
 
-usage: /work/wt/isolated python3 tests/soak/soak.py --build build [--minutes 10] [--domain 190]
+usage: /work/wt/isolated python3 tests/soak/soak.py --build build [--minutes 10] [--domain 80]
 """
 import argparse
 import json
@@ -71,7 +71,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(SOURCE, "build"))
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--rate-factor", type=float, default=10.0)
-    ap.add_argument("--domain", type=int, default=190)
+    ap.add_argument("--domain", type=int, default=80)
     o = ap.parse_args()
     out = tempfile.mkdtemp(prefix="magtensor-soak-")
     print(clean_stale_shm())

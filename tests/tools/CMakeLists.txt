@@ -2,11 +2,11 @@
 # one DDS domain per case (tools_test.py).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(tools_cases
-  errors 205
-  echo 206
-  record_replay 207
-  report 208
-  wait_readers 215)
+  errors 60
+  echo 61
+  record_replay 62
+  report 64
+  wait_readers 65)
 while(tools_cases)
   list(POP_FRONT tools_cases name domain)
   add_test(NAME tools.${name}
