@@ -26,27 +26,21 @@ endif()
 # The localisation process with the others on loopback, own DDS domain (70).
 if(TARGET magtensor-localisation AND EXISTS ${MAGTENSOR_SOURCE_DIR}/components/tools/magtensor_launch.py)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  add_test(NAME localisation.multiprocess_estimates_over_dds
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_localisation.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 70
-      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_localisation)
-  set_tests_properties(localisation.multiprocess_estimates_over_dds PROPERTIES
-    TIMEOUT 240 LABELS "localisation;multiprocess")
+  # One multi-process case: NAME run by SCRIPT in DOMAIN, working in a folder named after SCRIPT.
+  function(localisation_mp_test name script domain timeout labels)
+    get_filename_component(work ${script} NAME_WE)
+    add_test(NAME localisation.${name}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${script}
+        --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain ${domain}
+        --work ${CMAKE_CURRENT_BINARY_DIR}/${work})
+    set_tests_properties(localisation.${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+  endfunction()
+  localisation_mp_test(multiprocess_estimates_over_dds mp_localisation.py 70 240 "localisation;multiprocess")
   # The target list over DDS on deploy/scenarios/targets.xml, own domain (71; issue 12).
-  add_test(NAME localisation.multiprocess_target_list_over_dds
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_targets.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 71
-      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_targets)
-  set_tests_properties(localisation.multiprocess_target_list_over_dds PROPERTIES
-    TIMEOUT 400 LABELS "localisation;multiprocess")
+  localisation_mp_test(multiprocess_target_list_over_dds mp_targets.py 71 400 "localisation;multiprocess")
   # Output full scale over DDS (issue 10): a localiser with range_m 60 on paper.xml, own domain
   # (63: ids <= 100 keep the RTPS ports below the ephemeral range, idl/TOPICS.md).
-  add_test(NAME localisation.multiprocess_full_scale
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mp_full_scale.py
-      --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --source ${MAGTENSOR_SOURCE_DIR} --domain 63
-      --work ${CMAKE_CURRENT_BINARY_DIR}/mp_full_scale)
-  set_tests_properties(localisation.multiprocess_full_scale PROPERTIES
-    TIMEOUT 240 LABELS "localisation;multiprocess;security")
+  localisation_mp_test(multiprocess_full_scale mp_full_scale.py 63 240 "localisation;multiprocess;security")
 endif()
 
 # Command-line and config errors are refused with a message naming the option (exit code 2).

@@ -33,9 +33,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
 sys.path.insert(0, HERE)
-from magtensor_launch import Proc, check  # noqa: E402
+from magtensor_launch import check  # noqa: E402
 import mp_harness  # noqa: E402
-from mp_localisation import record_rows, run_on_fifo, scenario_dipole  # noqa: E402
+from mp_localisation import record_rows, run_on_fifo, scenario_dipole, starter  # noqa: E402
 
 RANGE_FULL_SCALE_M = 60.0
 
@@ -100,15 +100,8 @@ def episodes(events, topic):
 
 
 def run(opts, procs):
-    cfg = os.path.join(opts.source, "deploy", "config")
-    loc_cfg = localiser_config(opts)
     scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
-
-    def start(name, exe, config, *extra):
-        path = loc_cfg if config == "localisation.xml" else os.path.join(cfg, config)
-        p = Proc(name, [os.path.join(opts.bin, exe), "--config", path, "--domain", str(opts.domain), *extra], opts.work)
-        procs.append(p)
-        return p
+    start = starter(opts, procs, {"localisation.xml": localiser_config(opts)})
 
     rows, first_pass = record_rows(start, "record-csv", os.path.join(opts.work, "paper.csv"), 120)
     loc, comp, ident, _ = run_on_fifo(opts, start, rows, first_pass, 120)

@@ -134,15 +134,23 @@ def run_on_fifo(opts, start, rows, first_pass, acq_timeout):
     return loc, comp, ident, m
 
 
-def run(opts, procs):
+def starter(opts, procs, configs=None):
+    """start(name, exe, config, *extra) for these scripts: the built program with a config of
+    deploy/config (or the path `configs` gives for that name) in the test's domain, kept in procs."""
     cfg = os.path.join(opts.source, "deploy", "config")
-    scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
 
     def start(name, exe, config, *extra):
-        p = Proc(name, [os.path.join(opts.bin, exe), "--config", os.path.join(cfg, config),
-                        "--domain", str(opts.domain), *extra], opts.work)
+        path = (configs or {}).get(config, os.path.join(cfg, config))
+        p = Proc(name, [os.path.join(opts.bin, exe), "--config", path, "--domain", str(opts.domain), *extra],
+                 opts.work)
         procs.append(p)
         return p
+    return start
+
+
+def run(opts, procs):
+    scenario = os.path.join(opts.source, "deploy", "scenarios", "paper.xml")
+    start = starter(opts, procs)
 
     # The scenario as CSV lines (no reader exists yet: nothing is received by anyone).
     rows, first_pass = record_rows(start, "record", os.path.join(opts.work, "paper.csv"), 120)

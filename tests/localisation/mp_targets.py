@@ -32,9 +32,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "multiprocess"))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "components", "tools"))
 sys.path.insert(0, HERE)
-from magtensor_launch import Proc, check  # noqa: E402
+from magtensor_launch import check  # noqa: E402
 import mp_harness  # noqa: E402
-from mp_localisation import record_rows, run_on_fifo  # noqa: E402
+from mp_localisation import record_rows, run_on_fifo, starter  # noqa: E402
 
 OVERLAP_BITS = {1: "residual", 2: "disagreement", 4: "neighbour", 8: "unresolved"}
 
@@ -58,14 +58,8 @@ def vec(v):
 
 
 def run(opts, procs):
-    cfg = os.path.join(opts.source, "deploy", "config")
     scenario = os.path.join(opts.source, "deploy", "scenarios", "targets.xml")
-
-    def start(name, exe, config, *extra):
-        p = Proc(name, [os.path.join(opts.bin, exe), "--config", os.path.join(cfg, config),
-                        "--domain", str(opts.domain), *extra], opts.work)
-        procs.append(p)
-        return p
+    start = starter(opts, procs)
 
     # magtensor-eval's offline target list of the same scenario.
     ev = subprocess.run([os.path.join(opts.bin, "magtensor-eval"), "--scenario", scenario, "--method", "none",
