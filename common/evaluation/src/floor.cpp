@@ -38,10 +38,9 @@ Differencing differencing(const Scenario& scenario) {
   return d;
 }
 
-std::vector<SimulatedSample> scored(const Scenario& scenario, const std::vector<SimulatedSample>& samples,
-                                    std::size_t warm_up = 0) {
+std::vector<SimulatedSample> scored(const Scenario& scenario, const std::vector<SimulatedSample>& samples) {
   const SampleRange& score = scenario.evaluation.score;
-  return selectRange(scenario, samples, {score.segment, score.first - warm_up, score.count + warm_up});
+  return selectRange(scenario, samples, {score.segment, score.first, score.count});
 }
 
 double rootMean(double sum, std::size_t n) { return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1))); }
