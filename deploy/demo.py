@@ -57,10 +57,7 @@ def main():
         return p
 
     def writer_sees(p, topic, who, start=0):
-        # The writer's own side of a match: a reader can see the writer before the writer sees
-        # it, and a VOLATILE writer sends nothing to a reader it has not matched.
-        return p.wait_log(rf'event=endpoint_matched topic=magtensor/{topic} side=writer readers=\d+ '
-                          rf'remote="[^"]*\({who}@', 20, start)[1] + 1
+        return p.wait_writer_match(topic, who, 20, start)
 
     def acquisition(name, readers, *extra):
         # readers: --wait-readers per topic; magtensor-record's raw-sample and truth readers are

@@ -76,6 +76,14 @@ class Proc:
     def _pump_out(self):
         self.stdout = self.p.stdout.read()
 
+    def wait_writer_match(self, topic, who, timeout, start=0):
+        """Waits for this process's writer of magtensor/TOPIC to log its own side of a match with
+        the participant named who (a reader can see the writer before the writer sees it, and a
+        VOLATILE writer sends nothing to a reader it has not matched); returns the index after
+        that line, so consecutive waits each need a new match."""
+        return self.wait_log(rf'event=endpoint_matched topic=magtensor/{topic} side=writer readers=\d+ '
+                             rf'remote="[^"]*\({who}@', timeout, start)[1] + 1
+
     def wait_log(self, pattern, timeout, start=0):
         """Waits for a stderr line matching pattern; returns (match, index)."""
         rx = re.compile(pattern)

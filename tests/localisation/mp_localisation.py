@@ -96,7 +96,7 @@ def record_rows(start, name, csv_path, timeout, *extra):
 
 def writer_sees(p, topic, who, timeout):
     """Waits for p's writer of magtensor/TOPIC to log its match with the participant named who."""
-    p.wait_log(rf'event=endpoint_matched topic=magtensor/{topic} side=writer readers=\d+ remote="[^"]*\({who}@', timeout)
+    p.wait_writer_match(topic, who, timeout)
 
 
 def run_on_fifo(opts, start, rows, first_pass, acq_timeout):

@@ -67,9 +67,7 @@ class Session:
         a reader it has not matched (a fast replay then loses its first tensors for it)."""
         i = 0
         for _ in range(n):
-            _, i = comp.wait_log(r'event=endpoint_matched topic=magtensor/tensor side=writer readers=\d+ '
-                                 r'remote="[^"]*\(recorder@', timeout, start=i)
-            i += 1
+            i = comp.wait_writer_match("tensor", "recorder", timeout, i)
 
     def cleanup(self):
         problems, leftovers = stop_and_clean(self.procs, self.shm_before, self.opts.domain)
