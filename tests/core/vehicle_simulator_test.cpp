@@ -77,6 +77,63 @@ TEST(VehicleSimulator, NoRateWithoutContinuousMotionAndNoFieldWithoutVehicle) {
     for (const auto& r : run[k].truth.source_rates) ASSERT_EQ(r, Vec3::Zero());
 }
 
+// <vehicle response="uniform"> (the attribution experiment of METHOD §10): for sensor i every
+// source responds to the ambient field at sensor i, which is what a per-sensor uniform-field
+// calibration absorbs. Far from the target (the calibration manoeuvre, 3 km away) the readings
+// equal the physical ones to far below the noise; near it they differ by the response to the
+// non-uniform part of the target's field; with the field the sensor sees made uniform the
+// affine correction with the vehicle's A_i, o_i restores the field without the vehicle
+// (noise-free, eddy terms zeroed: the eddy terms' uniform part needs the filter).
+TEST(VehicleSimulator, UniformResponseRemovesOnlyTheNonUniformReRadiation) {
+  const std::string text = [] {
+    std::FILE* f = std::fopen(MAGTENSOR_SOURCE_DIR "/deploy/scenarios/vehicle.xml", "r");
+    std::string t;
+    for (int c; f && (c = std::fgetc(f)) != EOF;) t += static_cast<char>(c);
+    if (f) std::fclose(f);
+    return t;
+  }();
+  std::string uniform_text = text;
+  uniform_text.replace(uniform_text.find("<vehicle>"), 9, "<vehicle response=\"uniform\">");
+  Scenario s = vehicleScenario(), u = parseScenarioXml(uniform_text, "vehicle.xml");
+  ASSERT_TRUE(s.vehicle->responds_at_sources);
+  ASSERT_FALSE(u.vehicle->responds_at_sources);
+  s.noise_nT = u.noise_nT = 0.0;
+  for (auto* sc : {&s, &u})
+    for (auto& src : sc->vehicle->sources) src.eddy.setZero();
+  const auto a = Simulator(s).run(), b = Simulator(u).run();
+  ASSERT_EQ(a.size(), b.size());
+  const std::size_t manoeuvre = s.segment("manoeuvre").samples;
+  double far = 0.0, near = 0.0, restored = 0.0, restored_physical = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto& ta = a[k].truth;
+    const auto& tb = b[k].truth;
+    ASSERT_EQ(ta.gradient_ideal, tb.gradient_ideal);
+    double d = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_EQ(ta.fields[i], tb.fields[i]);
+      d = std::max(d, (ta.vehicle_fields[i] - tb.vehicle_fields[i]).norm());
+      // Vehicle field seen by a uniform-field calibration: b_i + P_i B_i with B_i the ambient
+      // field at the sensor; the response="uniform" field is exactly that.
+      const Vec3 p = s.sensors[i].position + s.sensors[i].installation_error;
+      Vec3 affine = Vec3::Zero();
+      const Vec3 ambient_i = b[k].sample.pose.vectorToBody(
+          u.environment.field(b[k].sample.pose.toWorld(p)));
+      for (const auto& src : u.vehicle->sources)
+        affine += dipoleField(Dipole{src.position, src.permanent + src.induced * ambient_i}, p);
+      restored = std::max(restored, (tb.vehicle_fields[i] - affine).norm());
+      restored_physical = std::max(restored_physical, (ta.vehicle_fields[i] - affine).norm());
+    }
+    (k < manoeuvre ? far : near) = std::max(k < manoeuvre ? far : near, d);
+  }
+  std::printf("response to the non-uniform part of the target's field: max %.3g nT on the "
+              "manoeuvre, %.3g nT on the survey; uniform response minus affine model %.3g nT\n",
+              far, near, restored);
+  EXPECT_LT(far, 1e-4);  // nT: the 0.1 nT noise is 1000x larger
+  EXPECT_GT(near, 0.1);
+  EXPECT_LT(restored, 1e-9);
+  EXPECT_GT(restored_physical, 0.1);
+}
+
 // Sizes the issue asks for: a few hundred nT at the sensors, 100-300 nT/m of vehicle gradient
 // across the array, several nT of eddy field during 10 deg/s turns (printed for METHOD §10).
 TEST(VehicleSimulator, ShippedVehicleHasTheRequestedSize) {

@@ -21,5 +21,26 @@ set_tests_properties(eval.readme_tables_match_output PROPERTIES LABELS eval TIME
 # Issue 13: the goals on the vehicle scenario (METHOD §10).
 add_test(NAME eval.vehicle_goals
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_vehicle.py
-          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml)
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml
+          ${MAGTENSOR_SOURCE_DIR}/README.md)
 set_tests_properties(eval.vehicle_goals PROPERTIES LABELS eval TIMEOUT 900)
+
+# Issue 13: the noise part of the floor is a lower bound for every method's residual (METHOD §10),
+# over six seeds of every shipped scenario.
+add_test(NAME eval.noise_floor_bounds_every_method
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_noise_bound.py
+          $<TARGET_FILE:magtensor-eval>
+          ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/paper.xml
+          ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/equilateral.xml
+          ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/survey.xml
+          ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/targets.xml
+          ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml)
+set_tests_properties(eval.noise_floor_bounds_every_method PROPERTIES LABELS eval TIMEOUT 600)
+
+# Issue 13: the refined localisation's ratio and its attribution over other seeds and target
+# positions of the vehicle scenario (METHOD §10); README quotes the output.
+add_test(NAME eval.vehicle_localisation_spread
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_spread.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml
+          ${MAGTENSOR_SOURCE_DIR}/README.md)
+set_tests_properties(eval.vehicle_localisation_spread PROPERTIES LABELS eval TIMEOUT 900)

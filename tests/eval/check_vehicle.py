@@ -5,15 +5,33 @@ Checked: the eddy method's residual within 1.2x of its Cramér-Rao floor, improv
 >= 3x below sensor-level without eddy terms, floor fields present and consistent, closed-form
 localisation with the eddy method within 2x of the same scenario without a vehicle. Printed, not asserted:
 the ratio to the Tolles-Lawson baseline (the issue's 3x goal there is not met: METHOD §10) and
-the refined localisation's ratio (its 2x goal is not met: see below)."""
+the refined localisation's ratio (its 2x goal is not met: see below).
+Computed and printed: the largest ratio any per-sample compensation could reach against
+Tolles-Lawson on these data, rms_after(TL) / floor_noise (the noise part of the floor is a lower
+bound of every residual: METHOD §10, eval.noise_floor_bounds_every_method), and the refined
+localisation of a copy whose hull responds, for each sensor, to the ambient field at that sensor
+(<vehicle response="uniform">, what a uniform-field calibration absorbs: the attribution of the
+refined goal's miss to the hull's response to the non-uniform part of the target's field).
+With README.md as third argument, the lines of its block after "<!-- eval.vehicle_goals -->"
+must be printed, in order (whitespace runs compared as one space).
+usage: check_vehicle.py EVAL vehicle.xml [README.md]"""
 import json
 import os
 import subprocess
 import sys
 import tempfile
 
+from readme_block import check_block
+
 EVAL, SCENARIO = sys.argv[1], sys.argv[2]
+README = sys.argv[3] if len(sys.argv) > 3 else None
 failures = []
+printed = []
+
+
+def say(line):
+    print(line)
+    printed.append(line)
 
 
 def check(cond, what):
@@ -52,9 +70,20 @@ if not failures:
     improvement = eddy["rms_before_nT_per_m"] / eddy["rms_after_nT_per_m"]
     vs_sl = sl["rms_after_nT_per_m"] / eddy["rms_after_nT_per_m"]
     vs_tl = tl["rms_after_nT_per_m"] / eddy["rms_after_nT_per_m"]
-    print(f"eddy method: {eddy['rms_after_nT_per_m']:.4f} nT/m, floor {f:.4f} (x{ratio_floor:.3f}); "
-          f"improvement {improvement:.0f}; sensor-level {sl['rms_after_nT_per_m']:.4f} (x{vs_sl:.2f}); "
-          f"tolles-lawson {tl['rms_after_nT_per_m']:.4f} (x{vs_tl:.3f}, goal 3 not met)")
+    say(f"eddy method: {eddy['rms_after_nT_per_m']:.4f} nT/m, floor {f:.4f} (x{ratio_floor:.3f}); "
+        f"improvement {improvement:.0f}; sensor-level {sl['rms_after_nT_per_m']:.4f} (x{vs_sl:.2f}); "
+        f"tolles-lawson {tl['rms_after_nT_per_m']:.4f} (x{vs_tl:.3f}"
+        + (", goal 3 not met)" if vs_tl < 3 else ")"))
+    # No compensation of a sample's own readings leaves less than that sample's noise, so
+    # rms_after(TL) / (smallest noise part of any method's floor) bounds every estimator's ratio.
+    noise_name, noise = min(((x["floor_noise_nT_per_m"], n) for n, x in m.items()), key=lambda t: t[0])[::-1]
+    bound = tl["rms_after_nT_per_m"] / noise
+    say(f"largest ratio any compensation could reach against tolles-lawson on these data: "
+        f"rms_after(TL) / floor_noise = {tl['rms_after_nT_per_m']:.4f} / {noise:.4f} ({noise_name}) "
+        f"= x{bound:.3f}" + (" (goal 3 not attainable)" if bound < 3 else ""))
+    check(vs_tl <= bound, f"eddy method x{vs_tl:.3f} below tolles-lawson, beyond the bound x{bound:.3f}")
+    check(eddy["rms_after_nT_per_m"] >= eddy["floor_noise_nT_per_m"],
+          "eddy residual below its own noise floor")
     check(ratio_floor <= 1.2, f"eddy residual {ratio_floor:.3f}x its floor (goal 1.2)")
     check(ratio_floor >= 1.0, f"eddy residual below its floor ({ratio_floor:.3f}x): floor wrong")
     check(improvement >= 1000, f"improvement {improvement:.0f} (goal 1000)")
@@ -68,6 +97,12 @@ if not failures:
         with open(bare, "w") as out:
             out.write(text[:a] + text[b:])
         ref = run(bare, ["none"], "sensor-level")
+        # Attribution: the same vehicle, calibration manoeuvre and eddy method, but the hull's
+        # response to the target's field made uniform (FORMAT.md, <vehicle response="uniform">).
+        uniform = os.path.join(tmp, "uniform_response.xml")
+        with open(uniform, "w") as out:
+            out.write(text[:a] + '<vehicle response="uniform">' + text[a + len("<vehicle>"):])
+        uniform_doc = run(uniform, ["sensor-level-eddy"], "sensor-level-eddy")
     # The refined estimator (window of sensor vectors) now works at the 0.02 % level, where the
     # hull's induced response to the target's own field (METHOD §10: no uniform-field
     # calibration can know it) dominates: its 2x goal is printed, not asserted. Asserted: the
@@ -76,17 +111,31 @@ if not failures:
     for part in ["closed_form", "refined"]:
         loc, loc0 = doc["localisation"][part], ref["localisation"][part]
         r = loc["position_error_median_percent"] / loc0["position_error_median_percent"]
-        print(f"localisation {part} (median position error): vehicle + sensor-level-eddy "
-              f"{loc['position_error_median_percent']:.3f} % ({loc['samples']}/{loc['candidates']}), "
-              f"no vehicle + sensor-level {loc0['position_error_median_percent']:.3f} % "
-              f"({loc0['samples']}/{loc0['candidates']}): x{r:.2f}"
-              + ("" if r <= 2.0 else " (goal 2 not met)"))
+        say(f"localisation {part} (median position error): vehicle + sensor-level-eddy "
+            f"{loc['position_error_median_percent']:.3f} % ({loc['samples']}/{loc['candidates']}), "
+            f"no vehicle + sensor-level {loc0['position_error_median_percent']:.3f} % "
+            f"({loc0['samples']}/{loc0['candidates']}): x{r:.2f}"
+            + ("" if r <= 2.0 else " (goal 2 not met)"))
         if part == "closed_form":
             check(r <= 2.0, f"closed-form localisation {r:.2f}x its accuracy without a vehicle (goal 2)")
     e = doc["localisation"]["refined"]["position_error_median_percent"]
     s_ = sl_doc["localisation"]["refined"]["position_error_median_percent"]
-    print(f"refined after sensor-level on the vehicle scenario: {s_:.3f} %")
+    say(f"refined after sensor-level on the vehicle scenario: {s_:.3f} %")
     check(e < s_, f"eddy method does not improve refined localisation ({e} vs {s_} %)")
+    # The refined goal's miss is the hull's response to the target's field: without it (and
+    # nothing else changed) the refined estimator is within 2x of the vehicle-free one.
+    eo = uniform_doc["localisation"]["refined"]
+    r0 = ref["localisation"]["refined"]["position_error_median_percent"]
+    re_ = eo["position_error_median_percent"] / r0
+    em = {x["name"]: x for x in uniform_doc["methods"]}["sensor-level-eddy"]
+    say(f"localisation refined, hull's response to the target's field made uniform (response=\"uniform\"): "
+        f"{eo['position_error_median_percent']:.3f} % ({eo['samples']}/{eo['candidates']}): x{re_:.2f} "
+        f"of no vehicle; eddy method there {em['rms_after_nT_per_m']:.4f} nT/m")
+    check(re_ <= 2.0, f"without the re-radiation refined localisation is still x{re_:.2f} (goal 2): "
+                      "the attribution of METHOD §10 is wrong")
+
+    if README:
+        failures += check_block(README, "<!-- eval.vehicle_goals -->", printed)
 
 if failures:
     print("FAILED:\n  " + "\n  ".join(failures))

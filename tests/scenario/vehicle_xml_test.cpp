@@ -86,6 +86,8 @@ TEST(VehicleScenario, BadVehicleOrManoeuvreIsRefusedNamingTheElement) {
        "scenario/trajectory/continuous_manoeuvre[manoeuvre]/pitch_amplitude", "outside [0, 90] deg"},
       {"negative heading amplitude", "<heading unit=\"deg\">0 180</heading>", "<heading unit=\"deg\">0 -180</heading>",
        "scenario/trajectory/continuous_manoeuvre[manoeuvre]/heading", "must not be negative"},
+      {"unknown response", "<vehicle>", "<vehicle response=\"targets\">", "scenario/vehicle",
+       "unknown response 'targets' (accepted: ambient, uniform)"},
       {"empty vehicle", text.substr(text.find("<vehicle>"), text.find("</vehicle>") + 10 - text.find("<vehicle>")),
        "<vehicle></vehicle>", "scenario/vehicle", "at least 1 <source>"},
   };

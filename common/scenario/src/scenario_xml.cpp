@@ -454,9 +454,15 @@ void Reader::readVehicle(const Node& sc, Scenario& s) {
   const XMLElement* ve = sc.e->FirstChildElement("vehicle");
   if (!ve) return;
   const Node v{ve, sc.path + "/vehicle"};
-  checkAttributes(v, {});
+  checkAttributes(v, {"response"});
   checkChildren(v, {"source"}, {"source"});
   Vehicle vehicle;
+  if (ve->Attribute("response")) {
+    const std::string response = attribute(v, "response");
+    if (response == "uniform") vehicle.responds_at_sources = false;
+    else if (response != "ambient")
+      fail(v, "unknown response '" + response + "' (accepted: ambient, uniform)");
+  }
   int k = 0;
   for (const XMLElement* e = ve->FirstChildElement("source"); e; e = e->NextSiblingElement("source")) {
     const Node n{e, v.path + "/source[" + std::to_string(++k) + "]"};

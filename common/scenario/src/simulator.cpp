@@ -30,10 +30,13 @@ double Random::normal() {
 
 namespace {
 
-// Ambient field at each source (body frame) for a pose.
-std::vector<Vec3> ambientAtSources(const Vehicle& v, const MagneticEnvironment& env, const Pose& pose) {
+// Ambient field at each source (body frame) for a pose; with `at`, the field at that body point
+// for every source (the response="uniform" attribution experiment, METHOD §10).
+std::vector<Vec3> ambientAtSources(const Vehicle& v, const MagneticEnvironment& env, const Pose& pose,
+                                   const Vec3* at = nullptr) {
   std::vector<Vec3> out;
-  for (const auto& s : v.sources) out.push_back(pose.vectorToBody(env.field(pose.toWorld(s.position))));
+  for (const auto& s : v.sources)
+    out.push_back(pose.vectorToBody(env.field(pose.toWorld(at ? *at : s.position))));
   return out;
 }
 
@@ -41,15 +44,15 @@ std::vector<Vec3> ambientAtSources(const Vehicle& v, const MagneticEnvironment& 
 // sample of the continuous pose (truncation ~1e-9 relative on the shipped trajectories); zero
 // where attitudes are held (random uniform-field manoeuvre).
 std::vector<Vec3> ambientRates(const Vehicle& v, const MagneticEnvironment& env, const Segment& seg,
-                               std::size_t k, double rate) {
+                               std::size_t k, double rate, const Vec3* at = nullptr) {
   constexpr double kStep = 1e-3;  // samples
   const double u = static_cast<double>(k);
   const auto a = poseAt(seg, u - kStep, rate);
   const auto b = poseAt(seg, u + kStep, rate);
   std::vector<Vec3> out(v.sources.size(), Vec3::Zero());
   if (!a || !b) return out;
-  const auto fa = ambientAtSources(v, env, *a);
-  const auto fb = ambientAtSources(v, env, *b);
+  const auto fa = ambientAtSources(v, env, *a, at);
+  const auto fb = ambientAtSources(v, env, *b, at);
   for (std::size_t s = 0; s < out.size(); ++s) out[s] = (fb[s] - fa[s]) * (rate / (2.0 * kStep));
   return out;
 }
@@ -102,6 +105,11 @@ std::vector<SimulatedSample> Simulator::run() const {
         truth.source_rates = ambientRates(*sc.vehicle, sc.environment, seg, k, sc.sample_rate_hz);
         for (int i = 0; i < kSensorCount; ++i)
           truth.vehicle_fields[i] = sc.vehicle->field(actual[i], truth.source_ambient, truth.source_rates);
+        if (!sc.vehicle->responds_at_sources)  // attribution: each sensor's own ambient field
+          for (int i = 0; i < kSensorCount; ++i)
+            truth.vehicle_fields[i] = sc.vehicle->field(
+                actual[i], ambientAtSources(*sc.vehicle, sc.environment, raw.pose, &actual[i]),
+                ambientRates(*sc.vehicle, sc.environment, seg, k, sc.sample_rate_hz, &actual[i]));
       }
       for (int i = 0; i < kSensorCount; ++i) {
         const Vec3 world_field = sc.environment.field(raw.pose.toWorld(actual[i]));

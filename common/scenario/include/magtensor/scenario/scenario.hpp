@@ -104,6 +104,13 @@ struct VehicleSource {
 };
 struct Vehicle {
   std::vector<VehicleSource> sources;
+  // false (<vehicle response="uniform">, METHOD §10): for the field a source puts on sensor i,
+  // B_s is the ambient field at sensor i (and its rate), as if the ambient field were uniform
+  // across the vehicle — exactly what a per-sensor uniform-field calibration absorbs. Not
+  // physics (the moment depends on the sensor it is seen from): an attribution experiment that
+  // leaves the calibration manoeuvre as it is and removes only the response to the
+  // non-uniform part of the targets' fields.
+  bool responds_at_sources = true;
   // Field / gradient of all sources at a body-frame point (body frame), given each source's
   // ambient field and its rate (one entry per source).
   Vec3 field(const Vec3& body_point, const std::vector<Vec3>& ambient,

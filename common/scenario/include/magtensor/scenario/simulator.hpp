@@ -39,7 +39,8 @@ struct SampleTruth {
   Vec3 centroid_world = Vec3::Zero();
   std::vector<Dipole> targets;            // world frame
   // §10 (zero / empty without a vehicle): the vehicle's field at each sensor, and each source's
-  // ambient field and its rate (body frame, nT and nT/s).
+  // ambient field and its rate (body frame, nT and nT/s; at the sources even for
+  // response="uniform", whose vehicle_fields use each sensor's own ambient field instead).
   SensorVectors vehicle_fields{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   std::vector<Vec3> source_ambient;
   std::vector<Vec3> source_rates;
