@@ -95,12 +95,9 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     c.ack_wait_ms = static_cast<int>(xml.integer(p, "ack_wait_ms", 2000, 0, 3600000));
   }
   if (const auto* l = xml.child(a, "limits", false)) {
-    c.sample_limits.field_full_scale_nT = xml.number(l, "field_full_scale_nT", c.sample_limits.field_full_scale_nT);
-    c.sample_limits.position_max_m = xml.number(l, "position_max_m", c.sample_limits.position_max_m);
-    const double jump = xml.number(l, "max_timestamp_jump_s", 10.0);
-    if (!(c.sample_limits.field_full_scale_nT > 0) || !(c.sample_limits.position_max_m > 0))
-      xml.fail(l, "limits must be positive");
-    if (!(jump > 0 && jump <= 86400)) xml.fail(l, "max_timestamp_jump_s must be in (0, 86400]");
+    c.sample_limits.field_full_scale_nT = xml.positive(l, "field_full_scale_nT", c.sample_limits.field_full_scale_nT);
+    c.sample_limits.position_max_m = xml.positive(l, "position_max_m", c.sample_limits.position_max_m);
+    const double jump = xml.positive(l, "max_timestamp_jump_s", 10.0, 86400);
     c.max_timestamp_jump_ns = static_cast<std::int64_t>(jump * 1e9);
   }
   if (const auto* e = xml.child(a, "at_end", false)) {

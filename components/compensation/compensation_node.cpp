@@ -50,9 +50,8 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
   if (const auto* st = xml.child(e, "state", false)) c.state_file = c.common.resolvePath(xml.requireAttr(st, "file"));
   if (state_file) c.state_file = *state_file;
   if (const auto* f = xml.child(e, "full_scale", false)) {
-    c.full_scale.field_nT = xml.number(f, "field_nT", c.full_scale.field_nT);
-    c.full_scale.gradient_nT_per_m = xml.number(f, "gradient_nT_per_m", c.full_scale.gradient_nT_per_m);
-    if (!(c.full_scale.field_nT > 0) || !(c.full_scale.gradient_nT_per_m > 0)) xml.fail(f, "full scales must be positive");
+    c.full_scale.field_nT = xml.positive(f, "field_nT", c.full_scale.field_nT);
+    c.full_scale.gradient_nT_per_m = xml.positive(f, "gradient_nT_per_m", c.full_scale.gradient_nT_per_m);
   }
   if (const auto* f = xml.child(e, "flow", false)) {
     const std::string p = xml.attr(f, "pace").value_or("real-time");

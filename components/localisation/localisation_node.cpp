@@ -71,14 +71,13 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
   if (const auto* f = xml.child(e, "closed_form", false)) {
     lo.closed_form.min_gradient_norm_nT_per_m =
         xml.number(f, "min_gradient_nT_per_m", lo.closed_form.min_gradient_norm_nT_per_m);
-    lo.closed_form.max_range_m = xml.number(f, "max_range_m", lo.closed_form.max_range_m);
+    lo.closed_form.max_range_m = xml.positive(f, "max_range_m", lo.closed_form.max_range_m);
     lo.closed_form.baseline_corrections = static_cast<int>(
         xml.integer(f, "baseline_corrections", lo.closed_form.baseline_corrections));
   }
   if (const auto* r = xml.child(e, "refinement", false)) {
     lo.refine = xml.boolean(r, "enabled", lo.refine);
-    lo.refinement.window_m = xml.number(r, "window_m", lo.refinement.window_m);
-    if (!(lo.refinement.window_m > 0.0)) xml.fail(r, "window_m must be a positive length (m)");
+    lo.refinement.window_m = xml.positive(r, "window_m", lo.refinement.window_m);
     lo.refinement.min_window_samples = positiveCount(
         xml, r, "min_samples", xml.integer(r, "min_samples", static_cast<long>(lo.refinement.min_window_samples)));
     lo.refinement.max_window_samples = positiveCount(
@@ -90,7 +89,7 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
         xml.fail(r, "solver '" + *solver + "' unknown (ceres, eigen-lm, ipopt, ipopt-persistent)");
     }
     lo.refinement.noise_nT = xml.number(r, "noise_nT", lo.refinement.noise_nT);
-    lo.refinement.max_range_m = xml.number(r, "max_range_m", lo.refinement.max_range_m);
+    lo.refinement.max_range_m = xml.positive(r, "max_range_m", lo.refinement.max_range_m);
   }
   if (const auto* l = xml.child(e, "target_list", false)) {
     s.target_list = xml.boolean(l, "enabled", s.target_list);
@@ -100,23 +99,14 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
     if (!(s.joint_radius_m >= 0.0)) xml.fail(l, "joint_radius_m must be >= 0 m");
   }
   if (const auto* f = xml.child(e, "full_scale", false)) {
-    // Each a positive, finite bound; the error names file, line, element and attribute.
-    auto positive = [&](const char* name, double fallback) {
-      const double v = xml.number(f, name, fallback);
-      if (!(v > 0.0)) xml.fail(f, std::string("attribute '") + name + "' must be a positive full scale, not '" +
-                                      xml.attr(f, name).value_or("") + "'");
-      return v;
-    };
     auto& fs = c.full_scale;
-    fs.range_m = positive("range_m", fs.range_m);
-    fs.position_m = positive("position_m", fs.position_m);
-    fs.moment_Am2 = positive("moment_Am2", fs.moment_Am2);
-    fs.field_nT = positive("field_nT", fs.field_nT);
-    fs.position_sigma_m = positive("position_sigma_m", fs.position_sigma_m);
-    fs.moment_sigma_Am2 = positive("moment_sigma_Am2", fs.moment_sigma_Am2);
+    fs.range_m = xml.positive(f, "range_m", fs.range_m);
+    fs.position_m = xml.positive(f, "position_m", fs.position_m);
+    fs.moment_Am2 = xml.positive(f, "moment_Am2", fs.moment_Am2);
+    fs.field_nT = xml.positive(f, "field_nT", fs.field_nT);
     // σ² is the covariance bound: it must stay finite.
-    if (fs.position_sigma_m > 1e150 || fs.moment_sigma_Am2 > 1e150)
-      xml.fail(f, "position_sigma_m and moment_sigma_Am2 must be at most 1e150 (their square bounds a covariance)");
+    fs.position_sigma_m = xml.positive(f, "position_sigma_m", fs.position_sigma_m, 1e150);
+    fs.moment_sigma_Am2 = xml.positive(f, "moment_sigma_Am2", fs.moment_sigma_Am2, 1e150);
   }
   if (array_id) s.array_id = static_cast<std::uint32_t>(dds::parseNumber(*array_id, "--array-id"));
   if (period) s.publish_period_s = dds::parseNumber(*period, "--period");
@@ -126,8 +116,6 @@ std::optional<LocalisationConfig> localisationConfigFromCommandLine(int argc, ch
     lo.refinement.window_m = w;
   }
   if (!(s.publish_period_s >= 0.0)) throw dds::ConfigError("publish period must be >= 0 s");
-  if (!(lo.closed_form.max_range_m > 0.0) || !(lo.refinement.max_range_m > 0.0))
-    throw dds::ConfigError("max_range_m must be positive");
   xml.refuseUnread();
   return c;
 }

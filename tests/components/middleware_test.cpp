@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/convert.hpp"
@@ -87,6 +88,41 @@ TEST(ConfigTest, ErrorsNameFileLineAndElement) {
   EXPECT_NE(errorOf(kGood, "acquisition").find("type is 'compensation', this program reads 'acquisition'"),
             std::string::npos);
   EXPECT_NE(errorOf("<magtensor_component").find("cannot read config"), std::string::npos);
+}
+
+// One check for every full scale, limit and length (compensation, acquisition, localisation,
+// calibration_check): file, line, element path, attribute and the value as written.
+TEST(ConfigTest, PositiveNumbersAreCheckedWithOneMessage) {
+  const auto f = writeConfig("positive.xml", R"(<?xml version="1.0"?>
+<magtensor_component type="compensation">
+  <dds domain="1"/>
+  <compensation>
+    <full_scale field_nT="0" gradient_nT_per_m="-3" range_m="1e200" ok="2.5" tiny="1e-300" word="big"/>
+  </compensation>
+</magtensor_component>
+)");
+  XmlConfig xml(f, "compensation");
+  const auto* e = xml.child(xml.child(xml.root(), "compensation", true), "full_scale", true);
+  auto error = [&](const char* name, double max) {
+    try {
+      xml.positive(e, name, 1.0, max);
+    } catch (const ConfigError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  };
+  const std::string at = f + ":5: /magtensor_component/compensation/full_scale: ";
+  const double none = std::numeric_limits<double>::max();
+  EXPECT_EQ(error("field_nT", none), at + "attribute 'field_nT' must be a positive number, not '0'");
+  EXPECT_EQ(error("gradient_nT_per_m", none), at + "attribute 'gradient_nT_per_m' must be a positive number, not '-3'");
+  EXPECT_EQ(error("range_m", 1e150), at + "attribute 'range_m' must be a positive number at most 1e+150, not '1e200'");
+  EXPECT_EQ(error("word", none), at + "attribute 'word': 'big' is not a finite number");
+  EXPECT_EQ(error("ok", none), "");
+  EXPECT_EQ(xml.positive(e, "ok", 1.0), 2.5);
+  EXPECT_EQ(xml.positive(e, "tiny", 1.0), 1e-300);
+  EXPECT_EQ(xml.positive(e, "absent", 7.0), 7.0);  // the default when not given
+  EXPECT_EQ(error("range_m", none), "");           // no bound: any finite positive number
+  std::filesystem::remove(f);
 }
 
 // What no reader asked for is a typo, not something to ignore: refused with file, line, element.

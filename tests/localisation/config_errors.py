@@ -15,12 +15,13 @@ import sys
 
 CASES = [
     # (attributes of <full_scale>, expected problem (regex))
-    ('range_m="0"', r"attribute 'range_m' must be a positive full scale, not '0'"),
-    ('moment_Am2="-1e6"', r"attribute 'moment_Am2' must be a positive full scale, not '-1e6'"),
+    ('range_m="0"', r"attribute 'range_m' must be a positive number, not '0'"),
+    ('moment_Am2="-1e6"', r"attribute 'moment_Am2' must be a positive number, not '-1e6'"),
     ('field_nT="inf"', r"attribute 'field_nT': 'inf' is not a finite number"),
     ('position_m="ten km"', r"attribute 'position_m': 'ten km' is not a finite number"),
     ('position_sigma_m="nan"', r"attribute 'position_sigma_m': 'nan' is not a finite number"),
-    ('moment_sigma_Am2="1e200"', r"position_sigma_m and moment_sigma_Am2 must be at most 1e150"),
+    ('moment_sigma_Am2="1e200"', r"attribute 'moment_sigma_Am2' must be a positive number at most 1e\+150, "
+                                 r"not '1e200'"),
     # A typo must not fall back to the default silently.
     ('rang_m="100"', r"unknown attribute 'rang_m'"),
 ]

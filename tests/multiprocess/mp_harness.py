@@ -340,7 +340,37 @@ def case_cli_and_config_errors(s):
     check(p.wait_exit(20) == 2, "a bad compensation pace was not refused with exit code 2")
     p.wait_log(re.escape(flow) + r":\d+: /magtensor_component/compensation/flow: pace must be real-time or fast, "
                r"not 'sometimes'", 5)
-    print("--help of every tool, config, method, QoS-rate and flow errors named")
+    # Full scales and limits: one check (XmlConfig::positive) and one message in every reader,
+    # naming file, line, element path, attribute and the value as written.
+    def refused_config(name, exe, base, anchor, element, problem):
+        path = os.path.join(s.work, f"{name}.xml")
+        with open(os.path.join(s.cfg, base)) as f:
+            text = f.read()
+        text = text.replace('qos_file="../qos/magtensor.xml"', f'qos_file="{s.src}/deploy/qos/magtensor.xml"')
+        text = text.replace('scenario="../scenarios/paper.xml"', f'scenario="{s.scenario}"')
+        check(anchor in text, f"{base} no longer has {anchor!r}")
+        text = text.replace(anchor, anchor + "\n    " + element, 1)
+        line = text[:text.index(element)].count("\n") + 1
+        with open(path, "w") as f:
+            f.write(text)
+        p = Proc(name, [os.path.join(s.bin, exe), "--config", path, "--domain", s.domain], s.work)
+        s.procs.append(p)
+        check(p.wait_exit(20) == 2, f"{name}: {element} was not refused with exit code 2")
+        p.wait_log(r"event=config_error .*" + re.escape(f"{path}:{line}: ") + problem, 5)
+
+    refused_config("compensation-bad-full-scale", "magtensor-compensation", "compensation.xml", "<compensation>",
+                   '<full_scale field_nT="0" gradient_nT_per_m="1e7"/>',
+                   r"/magtensor_component/compensation/full_scale: attribute 'field_nT' must be a positive number, "
+                   r"not '0'")
+    refused_config("acquisition-bad-limits", "magtensor-acquisition", "acquisition.xml", "<acquisition>",
+                   '<limits field_full_scale_nT="1e6" max_timestamp_jump_s="1e6"/>',
+                   r"/magtensor_component/acquisition/limits: attribute 'max_timestamp_jump_s' must be a positive "
+                   r"number at most 86400, not '1e6'")
+    refused_config("acquisition-negative-limit", "magtensor-acquisition", "acquisition.xml", "<acquisition>",
+                   '<limits position_max_m="-5"/>',
+                   r"/magtensor_component/acquisition/limits: attribute 'position_max_m' must be a positive number, "
+                   r"not '-5'")
+    print("--help of every tool, config, method, QoS-rate, flow and full-scale errors named")
 
 
 def case_liveliness_of_a_killed_component(s):

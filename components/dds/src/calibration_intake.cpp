@@ -42,10 +42,7 @@ CalibrationLimits readCalibrationLimits(const XmlConfig& xml, const tinyxml2::XM
   if (!(margin >= 1.0)) xml.fail(e, "margin must be at least 1");
   CalibrationLimits L = ranges ? calibrationLimitsFor(*ranges, Tetrahedron(positions), margin) : CalibrationLimits{};
   if (!e) return L;
-  auto positive = [&](const char* name, double& field) {
-    field = xml.number(e, name, field);
-    if (!(field > 0)) xml.fail(e, std::string(name) + " must be positive");
-  };
+  auto positive = [&](const char* name, double& field) { field = xml.positive(e, name, field); };
   positive("e_max", L.e_max);
   positive("f_max_nT_per_m", L.f_max);
   positive("m_deviation_max", L.m_deviation_max);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -183,6 +184,17 @@ double XmlConfig::number(const tinyxml2::XMLElement* e, const char* name) const 
 
 double XmlConfig::number(const tinyxml2::XMLElement* e, const char* name, double fallback) const {
   return attr(e, name) ? number(e, name) : fallback;
+}
+
+double XmlConfig::positive(const tinyxml2::XMLElement* e, const char* name, double fallback, double max) const {
+  if (!attr(e, name)) return fallback;
+  const double v = number(e, name);  // finite, or refused naming the text
+  if (!(v > 0.0 && v <= max)) {
+    char bound[64] = "";
+    if (max < std::numeric_limits<double>::max()) std::snprintf(bound, sizeof bound, " at most %g", max);
+    fail(e, std::string("attribute '") + name + "' must be a positive number" + bound + ", not '" + *attr(e, name) + "'");
+  }
+  return v;
 }
 
 long XmlConfig::integer(const tinyxml2::XMLElement* e, const char* name, long fallback, long min, long max) const {

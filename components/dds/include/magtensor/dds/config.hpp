@@ -9,6 +9,7 @@
 //   </magtensor_component>
 // Relative paths are relative to the config file. Errors read "<file>:<line>: <element>: <problem>".
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <utility>
@@ -99,6 +100,11 @@ class XmlConfig {
   std::string requireAttr(const tinyxml2::XMLElement* e, const char* name) const;
   double number(const tinyxml2::XMLElement* e, const char* name) const;  // required, finite
   double number(const tinyxml2::XMLElement* e, const char* name, double fallback) const;
+  // A positive number attribute (a full scale, a limit, a length), at most `max` when given (e.g.
+  // a bound that is squared). One message for all: "<file>:<line>: <element path>: attribute
+  // 'range_m' must be a positive number[ at most 1e+150], not '0'".
+  double positive(const tinyxml2::XMLElement* e, const char* name, double fallback,
+                  double max = std::numeric_limits<double>::max()) const;
   // An integer attribute in [min, max] (default: the int range, so a cast to int never wraps).
   long integer(const tinyxml2::XMLElement* e, const char* name, long fallback, long min = -2147483647L - 1,
                long max = 2147483647L) const;
