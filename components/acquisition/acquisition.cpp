@@ -132,21 +132,29 @@ std::optional<ParsedLine> parseSampleLine(const std::string& raw_line, const std
 }
 
 std::optional<SampleRejection> checkSampleRange(const RawSample& s, const SampleLimits& limits) {
-  const std::string name = "sample " + std::to_string(s.sequence);
+  // Built only for a refusal: this runs for every sample.
+  auto refuse = [&](const std::string& problem, std::optional<dds::OutOfScale> what = std::nullopt) {
+    return SampleRejection{"sample_out_of_range", "sample " + std::to_string(s.sequence) + ": " + problem, std::move(what)};
+  };
+  static const char* const kAxis[] = {".x", ".y", ".z"};
+  const double fs = limits.field_full_scale_nT;
   for (int i = 0; i < kSensorCount; ++i)
     for (int a = 0; a < 3; ++a)
-      if (!(std::abs(s.raw[i][a]) <= limits.field_full_scale_nT))
-        return SampleRejection{"sample_out_of_range", name + ": sensor " + std::to_string(i + 1) + " axis " +
-                                                          std::to_string(a + 1) + " = " + std::to_string(s.raw[i][a]) +
-                                                          " nT, full scale ±" + std::to_string(limits.field_full_scale_nT)};
+      if (!(std::abs(s.raw[i][a]) <= fs)) {  // IDL raw[0] is sensor 1
+        dds::OutOfScale w{"raw[" + std::to_string(i) + "]" + kAxis[a], s.raw[i][a], -fs, fs};
+        return refuse("sensor " + std::to_string(i + 1) + " axis " + std::to_string(a + 1) + ": " + w.describe() +
+                          " nT (field full scale)", w);
+      }
+  const double pm = limits.position_max_m;
   for (int a = 0; a < 3; ++a)
-    if (!(std::abs(s.pose.position[a]) <= limits.position_max_m))
-      return SampleRejection{"sample_out_of_range", name + ": position axis " + std::to_string(a + 1) + " = " +
-                                                        std::to_string(s.pose.position[a]) + " m beyond ±" +
-                                                        std::to_string(limits.position_max_m)};
+    if (!(std::abs(s.pose.position[a]) <= pm)) {
+      dds::OutOfScale w{std::string("position") + kAxis[a], s.pose.position[a], -pm, pm};
+      return refuse("position axis " + std::to_string(a + 1) + ": " + w.describe() + " m", w);
+    }
   const auto& q = s.pose.attitude;
   if (!q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 1e-6)
-    return SampleRejection{"sample_out_of_range", name + ": attitude quaternion is not a unit quaternion"};
+    return refuse("attitude quaternion is not a unit quaternion (value: its norm)",
+                  dds::OutOfScale{"attitude", q.norm(), 1.0 - 1e-6, 1.0 + 1e-6});
   return std::nullopt;
 }
 

@@ -7,9 +7,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
+#include "magtensor/dds/refusals.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
 namespace magtensor {
@@ -22,8 +24,11 @@ struct AcquiredSample {
 // A line that could not be used: `reason` is a short code for the status counters,
 // `message` names the source, line, column and problem.
 struct SampleRejection {
+  SampleRejection(std::string r, std::string m, std::optional<dds::OutOfScale> w = std::nullopt)
+      : reason(std::move(r)), message(std::move(m)), what(std::move(w)) {}
   std::string reason;
   std::string message;
+  std::optional<dds::OutOfScale> what;  // checkSampleRange(): the value beyond its limit (IDL field)
 };
 
 // ---- Text format (FORMAT.md) ----------------------------------------------------------

@@ -275,12 +275,22 @@ int AcquisitionNode::run() {
   std::map<std::string, std::uint64_t> warnings;
   std::uint64_t slips = 0;
   bool ended = false;
+  // Every refusal (a bad line, a sample beyond its limits, out of order) is counted and logged at
+  // debug level; the first of an episode (a run of refusals, dds::RefusalEpisodes: the source is
+  // one stream) is a warning naming the source and the problem (line, field, value, limits), the
+  // next valid sample ends it with samples_resumed: a stuck sensor cannot flood the log.
+  dds::RefusalEpisodes refusals;
+  auto refuse = [&](const SampleRejection& rej, const std::string& detail) {
+    I.counters.rejected(rej.reason);
+    const bool start = refusals.refuse(0);
+    auto log = start ? dds::warnLog("sample_rejected") : dds::debugLog("sample_refused");
+    log.kv("source", source->describe()).kv("reason", rej.reason);
+    if (rej.what) log.kv("field", rej.what->field).kv("value", rej.what->value).kv("min", rej.what->min).kv("max", rej.what->max);
+    log.kv("detail", start ? detail + "; further refusals are counted, not logged, until a valid sample" : detail);
+  };
   while (!dds::Shutdown::requested()) {
     auto r = source->next(100ms);
-    for (const auto& rej : source->takeRejections()) {
-      I.counters.rejected(rej.reason);
-      dds::warnLog("sample_rejected").kv("reason", rej.reason).kv("detail", rej.message);
-    }
+    for (const auto& rej : source->takeRejections()) refuse(rej, rej.message);  // names source and line
     I.status.tick();
     if (r.status == SampleSource::Status::Pending) continue;
     if (r.status == SampleSource::Status::End) {
@@ -291,19 +301,17 @@ int AcquisitionNode::run() {
     const RawSample& s = r.sample.sample;
     // Nothing non-finite or beyond full scale is published, whatever the source (an absurd
     // scenario simulates inf/NaN readings); sequence order and timestamp jumps are checked.
-    auto refuse = [&](const SampleRejection& rej) {
-      I.counters.rejected(rej.reason);
-      dds::warnLog("sample_rejected").kv("reason", rej.reason).kv("detail", source->describe() + ": " + rej.message);
-    };
     if (auto rej = checkSampleRange(s, c.sample_limits)) {
-      refuse(*rej);
+      refuse(*rej, source->describe() + ": " + rej->message);
       continue;
     }
     const auto order = stream_order.offer(s.sequence, s.timestamp_ns);
     if (order.rejection) {
-      refuse(*order.rejection);
+      refuse(*order.rejection, source->describe() + ": " + order.rejection->message);
       continue;
     }
+    if (const std::size_t n = refusals.accept(0))
+      dds::infoLog("samples_resumed").kv("source", source->describe()).kv("sequence", s.sequence).kv("refused", n);
     if (order.warning) {
       warnings[order.warning->reason]++;
       dds::warnLog("sample_warning").kv("reason", order.warning->reason).kv("detail", order.warning->message);
@@ -337,6 +345,8 @@ int AcquisitionNode::run() {
     record.close();
     dds::infoLog("recorded").kv("file", c.record_file);
   }
+  for (const auto& [stream, refused] : refusals.open())  // an episode no valid sample ended
+    dds::infoLog("samples_still_refused").kv("source", source->describe()).kv("refused", refused);
   const auto snap = I.counters.snapshot();
   {
     auto log = dds::infoLog(ended ? "source_exhausted" : "source_stopped");

@@ -16,13 +16,17 @@ Compensator::Compensator(std::uint32_t array_id, const Tetrahedron& geometry, Fu
     : array_id_(array_id), geometry_(geometry), full_scale_(full_scale) {}
 
 namespace {
-// Name of the first entry of `m` that is non-finite or beyond ±limit.
+// The first entry of `m` that is non-finite or beyond ±limit, named as its IDL field:
+// "field(r,c)" for a matrix, "field.x" for a vector (r, c from 1 as in the localiser's names).
 template <typename M>
-std::optional<std::string> outOfScale(const M& m, double limit) {
+std::optional<dds::OutOfScale> outOfScale(const char* field, const M& m, double limit) {
   for (int r = 0; r < m.rows(); ++r)
     for (int c = 0; c < m.cols(); ++c)
-      if (!(std::abs(m(r, c)) <= limit))
-        return "(" + std::to_string(r + 1) + "," + std::to_string(c + 1) + ") = " + std::to_string(m(r, c));
+      if (!(std::abs(m(r, c)) <= limit)) {
+        const std::string at = m.cols() == 1 ? std::string(".") + "xyz"[r]
+                                             : "(" + std::to_string(r + 1) + "," + std::to_string(c + 1) + ")";
+        return dds::OutOfScale{field + at, m(r, c), -limit, limit};
+      }
   return std::nullopt;
 }
 }  // namespace
@@ -46,16 +50,26 @@ std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t 
 }
 
 std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) {
-  const std::string name = "raw sample " + std::to_string(s.sequence) + " of array " + std::to_string(s.array_id);
+  auto out = compute(s);
+  if (auto* r = std::get_if<Rejection>(&out)) r->episode_start = episodes_.refuse(s.array_id);
+  else std::get<TensorResult>(out).refusals_ended = episodes_.accept(s.array_id);
+  return out;
+}
+
+std::variant<TensorResult, Rejection> Compensator::compute(const RawSample& s) {
+  // Names are built only for a refusal: this runs for every sample (1 kHz).
+  auto name = [&] { return "raw sample " + std::to_string(s.sequence) + " of array " + std::to_string(s.array_id); };
   if (s.array_id != array_id_)
-    return Rejection{"sample_other_array", name + ": this compensator serves array " + std::to_string(array_id_)};
+    return Rejection{"sample_other_array", name() + ": this compensator serves array " + std::to_string(array_id_)};
+  static const char* const kRaw[kSensorCount] = {"raw[0]", "raw[1]", "raw[2]", "raw[3]"};  // IDL: index 0 = sensor 1
   for (int i = 0; i < kSensorCount; ++i)
     if (!s.raw[i].allFinite())
-      return Rejection{"sample_not_finite", name + ": sensor " + std::to_string(i + 1) + " reading is not finite"};
+      return Rejection{"sample_not_finite", name() + ": sensor " + std::to_string(i + 1) + " reading is not finite",
+                       outOfScale(kRaw[i], s.raw[i], full_scale_.field_nT)};
   for (int i = 0; i < kSensorCount; ++i)
-    if (auto w = outOfScale(s.raw[i], full_scale_.field_nT))
-      return Rejection{"sample_out_of_range", name + ": sensor " + std::to_string(i + 1) + " reading " + *w +
-                                                  " nT beyond full scale " + std::to_string(full_scale_.field_nT)};
+    if (auto w = outOfScale(kRaw[i], s.raw[i], full_scale_.field_nT))
+      return Rejection{"sample_out_of_range",
+                       name() + ": sensor " + std::to_string(i + 1) + " reading " + w->describe() + " nT (field full scale)", w};
   TensorResult r;
   r.array_id = s.array_id;
   r.sequence = s.sequence;
@@ -72,19 +86,18 @@ std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) {
     r.calibrated_field = s.raw[0];  // no sensor-level correction known: the raw B'_1
   }
   // Outputs are checked too: finite inputs can still overflow (e.g. G' of ±1.7e308 readings).
+  auto output = [&](std::optional<dds::OutOfScale> w, const char* unit) -> std::optional<Rejection> {
+    if (!w) return std::nullopt;
+    return Rejection{"output_out_of_range", name() + ": " + w->describe() + " " + unit + " (non-finite or beyond full scale)", w};
+  };
   const double g = full_scale_.gradient_nT_per_m;
-  if (auto w = outOfScale(r.raw_gradient, g))
-    return Rejection{"output_out_of_range", name + ": G'" + *w + " non-finite or beyond full scale " + std::to_string(g)};
-  if (auto w = outOfScale(r.compensated, g))
-    return Rejection{"output_out_of_range", name + ": compensated tensor" + *w + " non-finite or beyond full scale " +
-                                                std::to_string(g)};
-  if (auto w = outOfScale(r.calibrated_field, full_scale_.field_nT))
-    return Rejection{"output_out_of_range", name + ": calibrated field" + *w + " non-finite or beyond full scale " +
-                                                std::to_string(full_scale_.field_nT)};
+  if (auto rej = output(outOfScale("raw_gradient", r.raw_gradient, g), "nT/m")) return *rej;
+  if (auto rej = output(outOfScale("compensated_gradient", r.compensated, g), "nT/m")) return *rej;
+  if (auto rej = output(outOfScale("calibrated_field", r.calibrated_field, full_scale_.field_nT), "nT")) return *rej;
   const TensorInvariants* inv[] = {&r.raw_invariants, &r.compensated_invariants};
   for (const auto* t : inv)
     if (!std::isfinite(t->trace) || !std::isfinite(t->asymmetry_norm) || !std::isfinite(t->contraction))
-      return Rejection{"output_out_of_range", name + ": tensor invariants not finite"};
+      return Rejection{"output_out_of_range", name() + ": tensor invariants not finite"};
   return r;
 }
 

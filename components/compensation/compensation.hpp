@@ -4,9 +4,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 
 #include "magtensor/core/calibration.hpp"
+#include "magtensor/dds/refusals.hpp"
 #include "magtensor/scenario/simulator.hpp"
 
 namespace magtensor {
@@ -31,11 +33,18 @@ struct TensorResult {
   Vec3 calibrated_field = Vec3::Zero();    // sensor 1, body frame
   std::uint64_t calibration_version = 0;
   std::string calibration_method;
+  std::size_t refusals_ended = 0;  // process(): samples refused in the episode this one ended
 };
 
 struct Rejection {
+  Rejection(std::string r, std::string m, std::optional<dds::OutOfScale> w = std::nullopt)
+      : reason(std::move(r)), message(std::move(m)), what(std::move(w)) {}
   std::string reason;   // short code for the status counters
   std::string message;  // names the sample / calibration and the problem
+  std::optional<dds::OutOfScale> what;  // the value beyond full scale, by its IDL field
+  // process(): the first refused sample of its array since a valid one (dds::RefusalEpisodes:
+  // the node logs this one as a warning, counts the others).
+  bool episode_start = false;
 };
 
 // Full scales: a reading, G' or Ĝ entry beyond these (or non-finite) is refused, never published.
@@ -55,14 +64,21 @@ class Compensator {
 
   // Not const: a calibration with eddy terms (METHOD §10) keeps the derivative filter's state
   // across samples (restarted by a new calibration or a gap in the sequence numbers).
+  // Each refusal is one of an episode of its array's samples (Rejection::episode_start); the
+  // next valid sample of that array ends it (TensorResult::refusals_ended).
   std::variant<TensorResult, Rejection> process(const RawSample& s);
+  // Episodes not ended yet: array id -> samples refused so far.
+  const std::map<std::uint64_t, std::size_t>& openRefusals() const { return episodes_.open(); }
 
  private:
+  std::variant<TensorResult, Rejection> compute(const RawSample& s);
+
   std::uint32_t array_id_;
   Tetrahedron geometry_;
   FullScale full_scale_;
   std::optional<Calibration> current_;
   EddyFilter eddy_filter_;
+  dds::RefusalEpisodes episodes_;  // streams: array ids of the raw samples
 };
 
 }  // namespace magtensor

@@ -146,17 +146,35 @@ struct CompensationNode::Impl {
     counters.received();
     auto out = logic.process(dds::fromMsg(raw));
     if (auto* rej = std::get_if<Rejection>(&out)) {
-      counters.rejected(rej->reason);
-      dds::warnLog("sample_rejected").kv("reason", rej->reason).kv("detail", rej->message);
+      reportRefusal(raw, *rej);
       return false;
     }
-    if (!tensors.write(toMsg(std::get<TensorResult>(out)))) {
+    const auto& result = std::get<TensorResult>(out);
+    if (result.refusals_ended)
+      dds::infoLog("samples_resumed").kv("topic", config.common.topic("raw_sample").name).kv("array_id", raw.array_id())
+          .kv("sequence", raw.sequence_number()).kv("refused", result.refusals_ended);
+    if (!tensors.write(toMsg(result))) {
       counters.rejected("write_failed");
       dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
       return false;
     }
     counters.published();  // never waits for a tensor reader: a slow one costs only itself
     return true;
+  }
+
+  // Every refusal is counted (ComponentStatus reject_reasons) and logged at debug level; the first
+  // of an episode (a run of one array's refused samples, dds::RefusalEpisodes) is a warning naming
+  // topic, field, value and limits, and samples_resumed ends it: a saturated sensor at 1 kHz
+  // gives two lines, not a thousand a second.
+  void reportRefusal(const m::RawArraySample& raw, const Rejection& rej) {
+    counters.rejected(rej.reason);
+    const std::string& topic = config.common.topic("raw_sample").name;
+    auto log = rej.episode_start ? dds::warnLog("sample_rejected") : dds::debugLog("sample_refused");
+    log.kv("topic", topic).kv("array_id", raw.array_id()).kv("sequence", raw.sequence_number()).kv("reason", rej.reason);
+    if (rej.what) log.kv("field", rej.what->field).kv("value", rej.what->value).kv("min", rej.what->min).kv("max", rej.what->max);
+    log.kv("detail", rej.episode_start ? rej.message + "; further refusals of this array's samples are counted, not "
+                                                       "logged, until a valid one"
+                                       : rej.message);
   }
 
   // Fast pace only: the worker thread. The wait for the tensor readers happens here, never on
@@ -264,6 +282,9 @@ int CompensationNode::run() {
   }
   I.calibration_reader.reset();
   I.tensors.waitForAcknowledgments(2000ms);
+  for (const auto& [array_id, refused] : I.logic.openRefusals())  // episodes no valid sample ended
+    dds::infoLog("samples_still_refused").kv("topic", I.config.common.topic("raw_sample").name)
+        .kv("array_id", array_id).kv("refused", refused);
   const auto snap = I.counters.snapshot();
   dds::infoLog("compensation_stopped").kv("received", snap.received).kv("published", snap.published)
       .kv("rejected", snap.rejected);

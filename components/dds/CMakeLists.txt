@@ -3,6 +3,10 @@ find_package(Threads REQUIRED)
 # libraries use it too (include/magtensor/dds/safe_file.hpp).
 add_library(magtensor_safe_file src/safe_file.cpp)
 target_include_directories(magtensor_safe_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Refusals counted always, logged once per episode (include/magtensor/dds/refusals.hpp): DDS-free,
+# so the components' DDS-free logic libraries use it too.
+add_library(magtensor_refusals src/refusals.cpp)
+target_include_directories(magtensor_refusals PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Middleware layer: the one small DDS interface the components use (participant from a named
 # profile, typed publishers/subscribers, status topic, signals, structured logs, config/CLI,
 # core <-> IDL conversions).
@@ -21,7 +25,7 @@ add_library(magtensor_dds
   src/process.cpp
 )
 target_include_directories(magtensor_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(magtensor_dds PUBLIC magtensor_safe_file magtensor_idl magtensor_identification magtensor_scenario magtensor_core
+target_link_libraries(magtensor_dds PUBLIC magtensor_safe_file magtensor_refusals magtensor_idl magtensor_identification magtensor_scenario magtensor_core
   tinyxml2::tinyxml2 fastrtps fastcdr Threads::Threads)
 include(GNUInstallDirs)
 # Data files: installed under <prefix>/${CMAKE_INSTALL_DATADIR}/magtensor, found relative to

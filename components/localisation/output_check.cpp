@@ -1,15 +1,6 @@
 #include "output_check.hpp"
 
-#include <sstream>
-
 namespace magtensor {
-
-std::string OutOfScale::describe() const {
-  std::ostringstream o;
-  o.precision(6);
-  o << field << " = " << value << " outside [" << min << ", " << max << "]";
-  return o.str();
-}
 
 const char* toString(OutputGate::Topic t) { return t == OutputGate::Topic::Estimate ? "target_estimate" : "target"; }
 
@@ -61,15 +52,12 @@ std::optional<OutOfScale> checkTarget(const SurveyTarget& t, const OutputFullSca
 }
 
 void OutputGate::refuse(Step& s, Topic topic, std::uint32_t id, std::uint64_t seq, OutOfScale what) {
-  auto& n = episode_[static_cast<int>(topic)];
-  s.refused.push_back(Refusal{topic, id, seq, std::move(what), n == 0});
-  ++n;
+  const bool start = episodes_.refuse(static_cast<std::uint64_t>(topic));
+  s.refused.push_back(Refusal{topic, id, seq, std::move(what), start});
 }
 
 void OutputGate::accept(Step& s, Topic topic) {
-  auto& n = episode_[static_cast<int>(topic)];
-  if (n > 0) s.ended.push_back(EpisodeEnd{topic, n});
-  n = 0;
+  if (const std::size_t n = episodes_.accept(static_cast<std::uint64_t>(topic))) s.ended.push_back(EpisodeEnd{topic, n});
 }
 
 OutputGate::Step OutputGate::estimate(const TargetEstimateOutput& e) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "localisation.hpp"
+#include "magtensor/dds/refusals.hpp"
 
 namespace magtensor {
 
@@ -30,20 +31,16 @@ struct OutputFullScale {
   double moment_sigma_Am2 = 1.0e10; // the same for the moment covariance (A·m²)
 };
 
-// The first value outside [min, max] (or non-finite), named by its IDL field.
-struct OutOfScale {
-  std::string field;  // e.g. "position.y", "moment_covariance(1,2)", "residual_rms"
-  double value = 0.0;
-  double min = 0.0, max = 0.0;
-  std::string describe() const;  // "position.y = 2e+07 outside [-1e+07, 1e+07]"
-};
+// The first value outside [min, max] (or non-finite), named by its IDL field, e.g. "position.y",
+// "moment_covariance(1,2)", "residual_rms" (shared with the compensator and the acquisition).
+using dds::OutOfScale;
 
 // TargetEstimate (topic magtensor/target_estimate) and Target (magtensor/target) values.
 std::optional<OutOfScale> checkEstimate(const TargetEstimateOutput& e, const OutputFullScale& fs);
 std::optional<OutOfScale> checkTarget(const SurveyTarget& t, const OutputFullScale& fs);
 
 // The node's output stage: what is written, what is refused, when an episode (consecutive
-// refusals on one topic) starts and ends, so the log has one line per episode.
+// refusals on one topic, dds::RefusalEpisodes) starts and ends, so the log has one line per episode.
 class OutputGate {
  public:
   explicit OutputGate(OutputFullScale fs) : fs_(fs) {}
@@ -81,7 +78,7 @@ class OutputGate {
   void accept(Step& s, Topic topic);
 
   OutputFullScale fs_;
-  std::size_t episode_[2] = {0, 0};    // refusals in the current episode, per topic
+  dds::RefusalEpisodes episodes_;       // streams: the two topics
   std::set<std::uint32_t> open_written_;  // ids whose latest write is an open entry (≤ a few)
 };
 

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <vector>
 
 #include "compensation.hpp"
 #include "magtensor/core/ef_model.hpp"
@@ -105,6 +107,63 @@ TEST(CompensatorTest, RefusesBadSamplesNamingThem) {
   auto other = c.process(sample(9, 2));
   ASSERT_TRUE(std::holds_alternative<Rejection>(other));
   EXPECT_EQ(std::get<Rejection>(other).reason, "sample_other_array");
+}
+
+// A saturated sensor: every refused sample is reported, but only the first of a run opens an
+// episode (the node's one warning) and the next valid sample ends it with the count (its one
+// end line). Another array's samples are their own stream; the good samples around are kept.
+TEST(CompensatorTest, RefusalsComeInEpisodesAndTheGoodSamplesAroundThemAreKept) {
+  Compensator c(1, Tetrahedron(rightAngle()));
+  c.offer(linearised(5), 1);
+  std::vector<std::uint64_t> tensors;
+  std::vector<std::size_t> ended;
+  std::vector<std::string> warnings;  // what the node logs as a warning: one per episode
+  std::size_t refused = 0;
+  auto feed = [&](const RawSample& s) {
+    auto out = c.process(s);
+    if (auto* rej = std::get_if<Rejection>(&out)) {
+      ++refused;
+      if (rej->episode_start) warnings.push_back(rej->reason + " " + (rej->what ? rej->what->describe() : ""));
+      return;
+    }
+    const auto& t = std::get<TensorResult>(out);
+    if (t.refusals_ended) ended.push_back(t.refusals_ended);
+    EXPECT_TRUE(t.compensated_valid);
+    EXPECT_TRUE(t.compensated.allFinite());
+    tensors.push_back(t.sequence);
+  };
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 10; ++i) feed(sample(seq++));
+  for (int i = 0; i < 1000; ++i) {
+    RawSample s = sample(seq++);
+    s.raw[2].y() = 2.0e6;  // beyond the 1e6 nT field full scale
+    feed(s);
+    if (i % 100 == 0) feed(sample(7, 2));  // another array: its own episode, never ended
+  }
+  for (int i = 0; i < 10; ++i) feed(sample(seq++));
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[0], "sample_out_of_range raw[2].y = 2e+06 outside [-1e+06, 1e+06]");
+  EXPECT_EQ(warnings[1], "sample_other_array ");
+  EXPECT_EQ(ended, std::vector<std::size_t>{1000});  // not ended by array 2's refusals either
+  EXPECT_EQ(refused, 1010u);
+  std::vector<std::uint64_t> want;
+  for (std::uint64_t k = 0; k < 10; ++k) want.push_back(k);
+  for (std::uint64_t k = 1010; k < 1020; ++k) want.push_back(k);
+  EXPECT_EQ(tensors, want);
+  EXPECT_EQ(c.openRefusals(), (std::map<std::uint64_t, std::size_t>{{2, 10}}));
+
+  // A single refusal between valid samples is an episode of one; output refusals count too.
+  Compensator d(1, Tetrahedron(rightAngle()), FullScale{1e6, 1.0});  // |G'| entries here are ~10 nT/m
+  auto out = d.process(sample(0));
+  ASSERT_TRUE(std::holds_alternative<Rejection>(out));
+  const auto& rej = std::get<Rejection>(out);
+  EXPECT_EQ(rej.reason, "output_out_of_range");
+  EXPECT_TRUE(rej.episode_start);
+  ASSERT_TRUE(rej.what);
+  EXPECT_EQ(rej.what->field.rfind("raw_gradient(", 0), 0u) << rej.what->field;
+  EXPECT_EQ(rej.what->max, 1.0);
+  EXPECT_FALSE(std::get<Rejection>(d.process(sample(1))).episode_start);
+  EXPECT_EQ(d.openRefusals().at(1), 2u);
 }
 
 // §10: with eddy terms the compensator keeps the derivative filter's state across samples and

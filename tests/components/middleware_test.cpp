@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
+#include "magtensor/dds/refusals.hpp"
 
 namespace magtensor::dds {
 namespace {
@@ -123,6 +125,24 @@ TEST(ConfigTest, PositiveNumbersAreCheckedWithOneMessage) {
   EXPECT_EQ(xml.positive(e, "absent", 7.0), 7.0);  // the default when not given
   EXPECT_EQ(error("range_m", none), "");           // no bound: any finite positive number
   std::filesystem::remove(f);
+}
+
+// The episode rule the compensator, the acquisition and the localiser share.
+TEST(RefusalEpisodesTest, OneEpisodePerRunOfRefusalsOnAStream) {
+  RefusalEpisodes r;
+  EXPECT_EQ(r.accept(1), 0u);  // nothing refused: no episode to end
+  int starts = 0;
+  for (int i = 0; i < 1000; ++i) starts += r.refuse(1);
+  EXPECT_EQ(starts, 1);
+  EXPECT_TRUE(r.refuse(2));  // another stream has its own episode
+  EXPECT_EQ(r.open(), (std::map<std::uint64_t, std::size_t>{{1, 1000}, {2, 1}}));
+  EXPECT_EQ(r.accept(1), 1000u);
+  EXPECT_EQ(r.accept(1), 0u);  // ended once
+  EXPECT_TRUE(r.refuse(1));    // the next refusal opens a new one
+  EXPECT_EQ(r.accept(2), 1u);
+  EXPECT_EQ(r.accept(1), 1u);
+  EXPECT_TRUE(r.open().empty());
+  EXPECT_EQ((OutOfScale{"raw[2].y", 2e6, -1e6, 1e6}.describe()), "raw[2].y = 2e+06 outside [-1e+06, 1e+06]");
 }
 
 // What no reader asked for is a typo, not something to ignore: refused with file, line, element.

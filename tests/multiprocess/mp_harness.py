@@ -236,8 +236,10 @@ def case_identifier_takeover(s):
 
 
 def case_replay_and_stream(s):
-    """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; a bad
-    line in the stream is rejected and the good lines around it are kept."""
+    """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; bad
+    lines in the stream are rejected and the good lines around them are kept. The log has one
+    warning per episode (a run of refused lines) naming the first bad line, and one
+    samples_resumed line with the episode's count, not one warning per bad line."""
     record = os.path.join(s.work, "recorded.csv")
     acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
     expect_clean_exit(acq0, acq0.wait_exit(60))
@@ -269,21 +271,33 @@ def case_replay_and_stream(s):
     # (--pace fast: the whole file arrives in one burst, far above the 10 Hz profile; a fast
     # replay paces itself to the readers' acknowledgments, a real-time stream would not.)
     conn, _ = server.accept()
-    bad_at = 300
-    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:]) + "\n"
+    bad_at, run_at, run = 300, 500, 200  # one bad line, then a run of 200 (a stuck source)
+    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:run_at] + ["1,2,not-a-sample"] * run +
+                        lines[run_at:]) + "\n"
     conn.sendall(payload.encode())
     conn.close()
     server.close()
     expect_clean_exit(acq2, acq2.wait_exit(60))
-    m, _ = acq2.wait_log(r"event=sample_rejected reason=wrong_field_count detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):", 5)
-    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream.
-    check(int(m.group(1)) == bad_at + 1, f"bad line reported as line {m.group(1)}, expected {bad_at + 1}")
+    m, _ = acq2.wait_log(r"event=source_exhausted published=(\d+) rejected=(\d+)", 5)  # its last line
+    check(m.groups() == ("650", str(run + 1)), f"acquisition counters {m.groups()}, expected 650 published, "
+          f"{run + 1} rejected")
+    warn = re.compile(r"level=warn .*event=sample_rejected source=tcp://127\.0\.0\.1:\d+ reason=wrong_field_count "
+                      r"detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):")
+    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream, the run
+    # starts after it and the 200 good lines that follow.
+    first = [int(m.group(1)) for m in map(warn.search, acq2.lines) if m]
+    want = [bad_at + 1, run_at + 2]
+    check(first == want, f"refusal warnings name lines {first}, expected one per episode at {want}")
+    resumed = [int(m.group(1)) for m in map(re.compile(r"event=samples_resumed source=\S+ sequence=\d+ refused=(\d+)").search,
+                                             acq2.lines) if m]
+    check(resumed == [1, run], f"samples_resumed refused counts {resumed}, expected [1, {run}]")
+    check(sum("event=sample_rejected" in l for l in acq2.lines) == 2, "a refusal logged outside its episode's warning")
     expect_clean_exit(rec2, rec2.wait_exit(60))
     j2 = rec2.json()
     check(j2["met"] and j2["missing"] == 0, f"stream incomplete: {j2}")
     check(j2["verify"]["max_abs_diff_raw_nT_per_m"] == 0.0, f"streamed G' differs: {j2['verify']}")
     expect_clean_exit(comp, comp.stop())
-    print("CSV replay 650/650, TCP stream 650/650 with one bad line rejected")
+    print(f"CSV replay 650/650, TCP stream 650/650 with {run + 1} bad lines rejected in 2 episodes (2 warnings)")
 
 
 def case_cli_and_config_errors(s):

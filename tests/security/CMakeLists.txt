@@ -15,7 +15,8 @@ set(security_cases
   bad_inputs 47
   output_files 48
   supervisor_shm 49
-  status_identity 50)
+  status_identity 50
+  refusal_episodes 51)
 while(security_cases)
   list(POP_FRONT security_cases name domain)
   add_test(NAME security.${name}

@@ -49,6 +49,7 @@ int injectMain(int argc, char** argv) {
       return writer.matched();
     };
     int matched = 0;
+    bool acked = true;  // raw: every sample acknowledged by the readers
     if (what == "calibration") {
       dds::Publisher<msg::Calibration, msg::CalibrationPubSubType> w(participant, common.topic("calibration"));
       matched = wait_match(w);
@@ -88,11 +89,12 @@ int injectMain(int argc, char** argv) {
         s.sequence = 1000000 + i;
         for (auto& b : s.raw) b = Vec3(e, e, e);
         w.write(dds::toRawMsg(s));
+        w.paceToReaders(std::chrono::milliseconds(5000));  // none overwritten unread: tests count them
       }
-      w.waitForAcknowledgments(std::chrono::milliseconds(3000));
+      acked = w.waitForAcknowledgments(std::chrono::milliseconds(5000));
     }
     dds::infoLog("injected").kv("what", what).kv("matched", matched).kv("count", count);
-    std::cout << nlohmann::json{{"matched", matched}}.dump() << std::endl;
+    std::cout << nlohmann::json{{"matched", matched}, {"acked", acked}}.dump() << std::endl;
     return 0;
   });
 }

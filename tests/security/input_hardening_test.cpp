@@ -165,12 +165,20 @@ TEST(Range, AbsurdSamplesAreNeverPublished) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->reason, "sample_out_of_range");
   EXPECT_NE(r->message.find("sensor 2"), std::string::npos);
+  ASSERT_TRUE(r->what);  // the node's once-per-episode warning names field, value and limits
+  EXPECT_EQ(r->what->field, "raw[1].x");
+  EXPECT_EQ(r->what->value, 1e300);
+  EXPECT_EQ(r->what->min, -1e6);
+  EXPECT_EQ(r->what->max, 1e6);
   s = sample(3);
   s.raw[0].z() = std::nan("");
   EXPECT_TRUE(checkSampleRange(s, {}));
   s = sample(3);
   s.pose.position.x() = -1e300;
-  EXPECT_TRUE(checkSampleRange(s, {}));
+  r = checkSampleRange(s, {});
+  ASSERT_TRUE(r && r->what);
+  EXPECT_EQ(r->what->field, "position.x");
+  EXPECT_EQ(r->what->max, 1e7);
   // The line parser applies the same check.
   s = sample(3);
   s.raw[3].y() = 5e7;

@@ -21,6 +21,7 @@ class LogLine {
   ~LogLine();  // writes the line
   template <class T>
   LogLine& kv(const std::string& key, const T& value) {
+    if (!enabled_) return *this;  // a debug line below the level costs no formatting
     std::ostringstream s;
     s.precision(12);
     s << value;
