@@ -5,10 +5,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 
 #include "magtensor/dds/config.hpp"
 #include "magtensor/dds/convert.hpp"
 #include "magtensor/dds/log.hpp"
+#include "magtensor/dds/refusals.hpp"
 
 namespace magtensor::dds {
 namespace {
@@ -87,6 +90,59 @@ TEST(ConfigTest, ErrorsNameFileLineAndElement) {
   EXPECT_NE(errorOf(kGood, "acquisition").find("type is 'compensation', this program reads 'acquisition'"),
             std::string::npos);
   EXPECT_NE(errorOf("<magtensor_component").find("cannot read config"), std::string::npos);
+}
+
+// One check for every full scale, limit and length (compensation, acquisition, localisation,
+// calibration_check): file, line, element path, attribute and the value as written.
+TEST(ConfigTest, PositiveNumbersAreCheckedWithOneMessage) {
+  const auto f = writeConfig("positive.xml", R"(<?xml version="1.0"?>
+<magtensor_component type="compensation">
+  <dds domain="1"/>
+  <compensation>
+    <full_scale field_nT="0" gradient_nT_per_m="-3" range_m="1e200" ok="2.5" tiny="1e-300" word="big"/>
+  </compensation>
+</magtensor_component>
+)");
+  XmlConfig xml(f, "compensation");
+  const auto* e = xml.child(xml.child(xml.root(), "compensation", true), "full_scale", true);
+  auto error = [&](const char* name, double max) {
+    try {
+      xml.positive(e, name, 1.0, max);
+    } catch (const ConfigError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  };
+  const std::string at = f + ":5: /magtensor_component/compensation/full_scale: ";
+  const double none = std::numeric_limits<double>::max();
+  EXPECT_EQ(error("field_nT", none), at + "attribute 'field_nT' must be a positive number, not '0'");
+  EXPECT_EQ(error("gradient_nT_per_m", none), at + "attribute 'gradient_nT_per_m' must be a positive number, not '-3'");
+  EXPECT_EQ(error("range_m", 1e150), at + "attribute 'range_m' must be a positive number at most 1e+150, not '1e200'");
+  EXPECT_EQ(error("word", none), at + "attribute 'word': 'big' is not a finite number");
+  EXPECT_EQ(error("ok", none), "");
+  EXPECT_EQ(xml.positive(e, "ok", 1.0), 2.5);
+  EXPECT_EQ(xml.positive(e, "tiny", 1.0), 1e-300);
+  EXPECT_EQ(xml.positive(e, "absent", 7.0), 7.0);  // the default when not given
+  EXPECT_EQ(error("range_m", none), "");           // no bound: any finite positive number
+  std::filesystem::remove(f);
+}
+
+// The episode rule the compensator, the acquisition and the localiser share.
+TEST(RefusalEpisodesTest, OneEpisodePerRunOfRefusalsOnAStream) {
+  RefusalEpisodes r;
+  EXPECT_EQ(r.accept(1), 0u);  // nothing refused: no episode to end
+  int starts = 0;
+  for (int i = 0; i < 1000; ++i) starts += r.refuse(1);
+  EXPECT_EQ(starts, 1);
+  EXPECT_TRUE(r.refuse(2));  // another stream has its own episode
+  EXPECT_EQ(r.open(), (std::map<std::uint64_t, std::size_t>{{1, 1000}, {2, 1}}));
+  EXPECT_EQ(r.accept(1), 1000u);
+  EXPECT_EQ(r.accept(1), 0u);  // ended once
+  EXPECT_TRUE(r.refuse(1));    // the next refusal opens a new one
+  EXPECT_EQ(r.accept(2), 1u);
+  EXPECT_EQ(r.accept(1), 1u);
+  EXPECT_TRUE(r.open().empty());
+  EXPECT_EQ((OutOfScale{"raw[2].y", 2e6, -1e6, 1e6}.describe()), "raw[2].y = 2e+06 outside [-1e+06, 1e+06]");
 }
 
 // What no reader asked for is a typo, not something to ignore: refused with file, line, element.

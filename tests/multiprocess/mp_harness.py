@@ -236,8 +236,10 @@ def case_identifier_takeover(s):
 
 
 def case_replay_and_stream(s):
-    """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; a bad
-    line in the stream is rejected and the good lines around it are kept."""
+    """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; bad
+    lines in the stream are rejected and the good lines around them are kept. The log has one
+    warning per episode (a run of refused lines) naming the first bad line, and one
+    samples_resumed line with the episode's count, not one warning per bad line."""
     record = os.path.join(s.work, "recorded.csv")
     acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
     expect_clean_exit(acq0, acq0.wait_exit(60))
@@ -269,21 +271,33 @@ def case_replay_and_stream(s):
     # (--pace fast: the whole file arrives in one burst, far above the 10 Hz profile; a fast
     # replay paces itself to the readers' acknowledgments, a real-time stream would not.)
     conn, _ = server.accept()
-    bad_at = 300
-    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:]) + "\n"
+    bad_at, run_at, run = 300, 500, 200  # one bad line, then a run of 200 (a stuck source)
+    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:run_at] + ["1,2,not-a-sample"] * run +
+                        lines[run_at:]) + "\n"
     conn.sendall(payload.encode())
     conn.close()
     server.close()
     expect_clean_exit(acq2, acq2.wait_exit(60))
-    m, _ = acq2.wait_log(r"event=sample_rejected reason=wrong_field_count detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):", 5)
-    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream.
-    check(int(m.group(1)) == bad_at + 1, f"bad line reported as line {m.group(1)}, expected {bad_at + 1}")
+    m, _ = acq2.wait_log(r"event=source_exhausted published=(\d+) rejected=(\d+)", 5)  # its last line
+    check(m.groups() == ("650", str(run + 1)), f"acquisition counters {m.groups()}, expected 650 published, "
+          f"{run + 1} rejected")
+    warn = re.compile(r"level=warn .*event=sample_rejected source=tcp://127\.0\.0\.1:\d+ reason=wrong_field_count "
+                      r"detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):")
+    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream, the run
+    # starts after it and the 200 good lines that follow.
+    first = [int(m.group(1)) for m in map(warn.search, acq2.lines) if m]
+    want = [bad_at + 1, run_at + 2]
+    check(first == want, f"refusal warnings name lines {first}, expected one per episode at {want}")
+    resumed = [int(m.group(1)) for m in map(re.compile(r"event=samples_resumed source=\S+ sequence=\d+ refused=(\d+)").search,
+                                             acq2.lines) if m]
+    check(resumed == [1, run], f"samples_resumed refused counts {resumed}, expected [1, {run}]")
+    check(sum("event=sample_rejected" in l for l in acq2.lines) == 2, "a refusal logged outside its episode's warning")
     expect_clean_exit(rec2, rec2.wait_exit(60))
     j2 = rec2.json()
     check(j2["met"] and j2["missing"] == 0, f"stream incomplete: {j2}")
     check(j2["verify"]["max_abs_diff_raw_nT_per_m"] == 0.0, f"streamed G' differs: {j2['verify']}")
     expect_clean_exit(comp, comp.stop())
-    print("CSV replay 650/650, TCP stream 650/650 with one bad line rejected")
+    print(f"CSV replay 650/650, TCP stream 650/650 with {run + 1} bad lines rejected in 2 episodes (2 warnings)")
 
 
 def case_cli_and_config_errors(s):
@@ -340,7 +354,37 @@ def case_cli_and_config_errors(s):
     check(p.wait_exit(20) == 2, "a bad compensation pace was not refused with exit code 2")
     p.wait_log(re.escape(flow) + r":\d+: /magtensor_component/compensation/flow: pace must be real-time or fast, "
                r"not 'sometimes'", 5)
-    print("--help of every tool, config, method, QoS-rate and flow errors named")
+    # Full scales and limits: one check (XmlConfig::positive) and one message in every reader,
+    # naming file, line, element path, attribute and the value as written.
+    def refused_config(name, exe, base, anchor, element, problem):
+        path = os.path.join(s.work, f"{name}.xml")
+        with open(os.path.join(s.cfg, base)) as f:
+            text = f.read()
+        text = text.replace('qos_file="../qos/magtensor.xml"', f'qos_file="{s.src}/deploy/qos/magtensor.xml"')
+        text = text.replace('scenario="../scenarios/paper.xml"', f'scenario="{s.scenario}"')
+        check(anchor in text, f"{base} no longer has {anchor!r}")
+        text = text.replace(anchor, anchor + "\n    " + element, 1)
+        line = text[:text.index(element)].count("\n") + 1
+        with open(path, "w") as f:
+            f.write(text)
+        p = Proc(name, [os.path.join(s.bin, exe), "--config", path, "--domain", s.domain], s.work)
+        s.procs.append(p)
+        check(p.wait_exit(20) == 2, f"{name}: {element} was not refused with exit code 2")
+        p.wait_log(r"event=config_error .*" + re.escape(f"{path}:{line}: ") + problem, 5)
+
+    refused_config("compensation-bad-full-scale", "magtensor-compensation", "compensation.xml", "<compensation>",
+                   '<full_scale field_nT="0" gradient_nT_per_m="1e7"/>',
+                   r"/magtensor_component/compensation/full_scale: attribute 'field_nT' must be a positive number, "
+                   r"not '0'")
+    refused_config("acquisition-bad-limits", "magtensor-acquisition", "acquisition.xml", "<acquisition>",
+                   '<limits field_full_scale_nT="1e6" max_timestamp_jump_s="1e6"/>',
+                   r"/magtensor_component/acquisition/limits: attribute 'max_timestamp_jump_s' must be a positive "
+                   r"number at most 86400, not '1e6'")
+    refused_config("acquisition-negative-limit", "magtensor-acquisition", "acquisition.xml", "<acquisition>",
+                   '<limits position_max_m="-5"/>',
+                   r"/magtensor_component/acquisition/limits: attribute 'position_max_m' must be a positive number, "
+                   r"not '-5'")
+    print("--help of every tool, config, method, QoS-rate, flow and full-scale errors named")
 
 
 def case_liveliness_of_a_killed_component(s):
