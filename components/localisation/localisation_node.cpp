@@ -385,6 +385,9 @@ int LocalisationNode::run() {
       dds::debugLog("processed").kv("sequence", sequence);
   }
   I.writeTargets(I.logic.finishTargets());
+  for (const auto& [topic, refused] : I.gate.openEpisodes())  // episodes no valid output ended
+    dds::infoLog("output_still_out_of_range").kv("topic", I.config.common.topic(toString(topic)).name)
+        .kv("refused", refused);
   I.estimates.waitForAcknowledgments(2000ms);
   I.targets.waitForAcknowledgments(2000ms);
   const auto snap = I.counters.snapshot();

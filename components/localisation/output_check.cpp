@@ -60,6 +60,12 @@ void OutputGate::accept(Step& s, Topic topic) {
   if (const std::size_t n = episodes_.accept(static_cast<std::uint64_t>(topic))) s.ended.push_back(EpisodeEnd{topic, n});
 }
 
+std::map<OutputGate::Topic, std::size_t> OutputGate::openEpisodes() const {
+  std::map<Topic, std::size_t> out;
+  for (const auto& [topic, n] : episodes_.open()) out[static_cast<Topic>(topic)] = n;
+  return out;
+}
+
 OutputGate::Step OutputGate::estimate(const TargetEstimateOutput& e) {
   Step s;
   if (auto bad = checkEstimate(e, fs_)) {

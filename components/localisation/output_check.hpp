@@ -9,6 +9,7 @@
 // Defaults and why: deploy/config/localisation.xml <full_scale>, components/README.md.
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -72,6 +73,8 @@ class OutputGate {
   Step targets(const std::vector<TargetListEntry>& entries);
 
   const OutputFullScale& fullScale() const { return fs_; }
+  // Episodes no valid output ended yet (topic -> refusals so far), for a summary at stop.
+  std::map<Topic, std::size_t> openEpisodes() const;
 
  private:
   void refuse(Step& s, Topic topic, std::uint32_t id, std::uint64_t seq, OutOfScale what);

@@ -179,6 +179,10 @@ def run(opts, procs):
         time.sleep(0.2)  # polls the recorder's file; the deadline bounds it
     for p in (late, comp, ident):
         check(p.stop() == 0, f"{p.name} did not shut down cleanly; log: {p.log_path}")
+    # The estimate episode still open at the end is summed up when the localiser stops.
+    _, still_open = episodes(parse_log(loc.lines, est_topic, target_topic)["events"], est_topic)
+    m, _ = loc.wait_log(rf"event=output_still_out_of_range topic={re.escape(est_topic)} refused=(\d+)", 5)
+    check(int(m.group(1)) == still_open, f"open estimate episode summed up as {m.group(1)}, the log has {still_open}")
 
     # Received = published: same sequences and positions (the log has 12 significant digits).
     got = [(e["last_sequence"], [e["position"][k] for k in "xyz"]) for e in estimates]

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -173,6 +174,12 @@ TEST(OutputGate, EstimatesOutOfScaleAreRefusedAndEachEpisodeReportedOnce) {
   EXPECT_EQ(published, (std::vector<std::uint64_t>{100, 103, 104, 106}));
   EXPECT_EQ(refused, (std::vector<std::pair<std::uint64_t, bool>>{{101, true}, {102, false}, {105, true}}));
   EXPECT_EQ(ended, (std::vector<std::size_t>{2, 1}));
+  EXPECT_TRUE(gate.openEpisodes().empty());
+  TargetEstimateOutput far = refined();
+  far.range_m = 80;
+  gate.estimate(far);
+  gate.estimate(far);  // an episode no valid estimate ends: summed up at stop
+  EXPECT_EQ(gate.openEpisodes(), (std::map<OutputGate::Topic, std::size_t>{{OutputGate::Topic::Estimate, 2}}));
   EXPECT_STREQ(toString(OutputGate::Topic::Estimate), "target_estimate");
 }
 
