@@ -83,6 +83,12 @@ void writeLocalisation(JsonWriter& w, const EvalReport& report) {
   const LocalisationReport& l = *report.localisation;
   w.beginObject();
   w.field("compensation", l.compensation);
+  if (l.range_model)  // §10 re-radiation correction (absent otherwise: the JSON is unchanged)
+    w.key("range_model")
+        .beginObject()
+        .field("induced_relative_sd", l.range_model->induced_relative_sd)
+        .field("position_sd_m", l.range_model->position_sd_m)
+        .endObject();
   w.key("closed_form");
   writeFigures(w, l.compensated.closed_form);
   w.key("refined");

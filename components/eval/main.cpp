@@ -36,8 +36,14 @@ int main(int argc, char** argv) {
       report.methods.push_back(evaluateMethod(m, scenario, samples, id_options));
     if (!opt.localisation_compensation.empty()) {
       try {
+        std::optional<RangeModel> range;
+        if (opt.range_model) {
+          if (!scenario.vehicle) throw UsageError("--range-model: the scenario has no <vehicle>");
+          range = simulatedRangeModel(*scenario.vehicle, opt.range_induced_relative_sd,
+                                      opt.range_position_sd_m, opt.range_seed);
+        }
         report.localisation = evaluateLocalisationFor(opt.localisation_compensation, scenario,
-                                                      samples, id_options);
+                                                      samples, id_options, range);
       } catch (const IdentificationError& e) {
         report.localisation_error = e.what();
       }

@@ -39,8 +39,11 @@ def check(cond, what):
         failures.append(what)
 
 
-def run(scenario, methods, localisation):
-    args = [EVAL, "--scenario", scenario, "--json"]
+RANGE = "0.2,0.1,1"  # simulated range model: sd 20 % on every chi entry, 0.1 m on positions, seed 1
+
+
+def run(scenario, methods, localisation, extra=()):
+    args = [EVAL, "--scenario", scenario, "--json", *extra]
     for m in methods:
         args += ["--method", m]
     args += ["--localisation-compensation", localisation] if localisation else ["--no-localisation"]
@@ -133,6 +136,20 @@ if not failures:
         f"of no vehicle; eddy method there {em['rms_after_nT_per_m']:.4f} nT/m")
     check(re_ <= 2.0, f"without the re-radiation refined localisation is still x{re_:.2f} (goal 2): "
                       "the attribution of METHOD §10 is wrong")
+    # A legitimate means (METHOD §10): a range-measured model of the vehicle's induced sources,
+    # simulated at a stated uncertainty, corrects the re-radiation to first order with the
+    # array's own tensor.
+    rm = run(SCENARIO, ["none"], "sensor-level-eddy", ["--range-model", RANGE])["localisation"]
+    rr = rm["refined"]["position_error_median_percent"] / r0
+    rc = (rm["closed_form"]["position_error_median_percent"]
+          / ref["localisation"]["closed_form"]["position_error_median_percent"])
+    say(f"localisation with a simulated range model of the vehicle (--range-model {RANGE}: sd 20 % "
+        f"on every susceptibility entry, 0.1 m on every source coordinate): refined "
+        f"{rm['refined']['position_error_median_percent']:.3f} % ({rm['refined']['samples']}/"
+        f"{rm['refined']['candidates']}), x{rr:.2f} of no vehicle; closed form "
+        f"{rm['closed_form']['position_error_median_percent']:.3f} %, x{rc:.2f}")
+    check(rr <= 2.0, f"with the range model refined localisation x{rr:.2f} (goal 2)")
+    check(rc <= 2.0, f"with the range model closed-form localisation x{rc:.2f} (goal 2)")
 
     if README:
         failures += check_block(README, "<!-- eval.vehicle_goals -->", printed)

@@ -12,6 +12,12 @@ TEST(EvalOptions, ParsesRepeatedMethodsAndJson) {
   EXPECT_EQ(o.methods, (std::vector<std::string>{"none", "truth"}));
   EXPECT_TRUE(o.json);
   EXPECT_EQ(o.seed, 7u);
+  EXPECT_FALSE(o.range_model);
+  const auto r = parseEvalOptions({"--scenario", "s.xml", "--range-model", "0.2,0.1,3"});
+  EXPECT_TRUE(r.range_model);
+  EXPECT_EQ(r.range_induced_relative_sd, 0.2);
+  EXPECT_EQ(r.range_position_sd_m, 0.1);
+  EXPECT_EQ(r.range_seed, 3u);
 }
 
 TEST(EvalOptions, RefusesWithAMessageNamingTheArgument) {
@@ -30,6 +36,10 @@ TEST(EvalOptions, RefusesWithAMessageNamingTheArgument) {
             "--seed: 'x1' is not a non-negative integer");
   EXPECT_EQ(message({"--scenario", "s.xml", "--seed", "-1"}),
             "--seed: '-1' is not a non-negative integer");
+  for (const char* bad : {"0.2,0.1", "0.2,0.1,1,4", "-0.2,0.1,1", "0.2,x,1", "0.2,0.1,-1", "0.2,0.1,"})
+    EXPECT_EQ(message({"--scenario", "s.xml", "--range-model", bad}),
+              "--range-model: '" + std::string(bad) +
+                  "' is not CHI_SD,POS_SD_M,SEED (two non-negative numbers and a seed)");
   EXPECT_TRUE(parseEvalOptions({"--help"}).help);
 }
 

@@ -4,10 +4,11 @@
 For the shipped vehicle.xml with other seeds and with the target moved (copies in a temporary
 directory; nothing else changed), prints the refined fit's median position error after the eddy
 method against the same copy without the vehicle, and against the copy whose hull's response
-to the target's field is made uniform (<vehicle response="uniform">). Asserted: in every case
-the uniform-response copy is within 2x of the vehicle-free one (the attribution of the refined
-goal's miss to the non-uniform re-radiation holds across cases), and the eddy method's refined
-fit is never worse than 5x. With README.md as third argument, the block after
+to the target's field is made uniform (<vehicle response="uniform">), and with the eddy method
+plus a simulated range model of the vehicle (--range-model RANGE). Asserted: in every case the
+uniform-response copy and the range-model run are within 2x of the vehicle-free one (the
+attribution of the refined goal's miss to the non-uniform re-radiation, and its correction, hold
+across cases), and the eddy method's refined fit is never worse than 5x. With README.md as third argument, the block after
 "<!-- eval.vehicle_localisation_spread -->" must be printed.
 usage: vehicle_spread.py EVAL vehicle.xml [README.md]"""
 import json
@@ -22,6 +23,7 @@ from readme_block import check_block
 EVAL, SCENARIO = sys.argv[1], sys.argv[2]
 README = sys.argv[3] if len(sys.argv) > 3 else None
 SEEDS = 4                                   # shipped seed + 1 ... + 4
+RANGE = "0.2,0.1,1"  # simulated range model: 20 % sd on every chi entry, 10 cm on positions
 TARGETS = ["0 0 35", "0 0 45", "0 0 50", "5 0 40", "0 8 40", "-10 5 40", "0 -6 38"]  # m
 failures, printed = [], []
 
@@ -31,9 +33,9 @@ def say(line):
     printed.append(line)
 
 
-def refined(path, compensation, method):
+def refined(path, compensation, method, extra=()):
     out = subprocess.run([EVAL, "--scenario", path, "--json", "--method", method,
-                          "--localisation-compensation", compensation],
+                          "--localisation-compensation", compensation, *extra],
                          capture_output=True, text=True, timeout=600)
     if out.returncode != 0:
         print(out.stderr)
@@ -51,7 +53,7 @@ for k in range(1, SEEDS + 1):
 for t in TARGETS:
     cases.append((f"target at ({t}) m", text[:target.start(1)] + t + text[target.end(1):]))
 
-ratios, uniform_ratios = [], []
+ratios, uniform_ratios, range_ratios = [], [], []
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "case.xml")
     for label, t in cases:
@@ -63,18 +65,26 @@ with tempfile.TemporaryDirectory() as tmp:
                 out.write(body)
             variants[name] = (refined(path, "sensor-level", "none") if name == "none"
                               else refined(path, "sensor-level-eddy", "sensor-level-eddy"))
+            if name == "vehicle":
+                variants["range"] = refined(path, "sensor-level-eddy", "none", ["--range-model", RANGE])
         r, ru = variants["vehicle"] / variants["none"], variants["uniform"] / variants["none"]
+        rr = variants["range"] / variants["none"]
         ratios.append(r)
         uniform_ratios.append(ru)
+        range_ratios.append(rr)
         say(f"{label:24s} refined: vehicle {variants['vehicle']:.3f} %, no vehicle {variants['none']:.3f} % "
-            f"(x{r:.2f}); response made uniform {variants['uniform']:.3f} % (x{ru:.2f})")
+            f"(x{r:.2f}); response made uniform {variants['uniform']:.3f} % (x{ru:.2f}); "
+            f"range model {variants['range']:.3f} % (x{rr:.2f})")
+        if rr > 2.0:
+            failures.append(f"{label}: with the range model refined x{rr:.2f} of no vehicle (goal 2)")
         if ru > 2.0:
             failures.append(f"{label}: uniform-response refined x{ru:.2f} of no vehicle (attribution fails)")
         if r > 5.0:
             failures.append(f"{label}: refined x{r:.2f} of no vehicle")
 say(f"refined with the vehicle / without, over {len(cases)} cases: x{min(ratios):.2f} to x{max(ratios):.2f} "
     f"({sum(r <= 2.0 for r in ratios)} of {len(cases)} within 2x); response made uniform: "
-    f"x{min(uniform_ratios):.2f} to x{max(uniform_ratios):.2f}")
+    f"x{min(uniform_ratios):.2f} to x{max(uniform_ratios):.2f}; with the range model ({RANGE}): "
+    f"x{min(range_ratios):.2f} to x{max(range_ratios):.2f}")
 if README:
     failures += check_block(README, "<!-- eval.vehicle_localisation_spread -->", printed)
 for f in failures:

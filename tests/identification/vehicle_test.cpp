@@ -203,3 +203,51 @@ TEST(VehicleCalibration, ManoeuvreKindsExciteTheTermsDifferently) {
 
 }  // namespace
 }  // namespace magtensor
+
+namespace magtensor {
+namespace {
+
+// METHOD §10: on the survey past the target (noise-free, eddy zeroed) the exact affine
+// correction (A_i, o_i of the vehicle's equivalent) leaves the hull's response to the
+// non-uniform part of the target's field; correctReRadiation with the vehicle's own model
+// removes most of it (first order; the rest is ~|p_s − r_i|/r), with a range model drawn at
+// 20 % / 0.1 m still most of it, and it changes nothing where the field is uniform.
+TEST(VehicleReRadiation, FirstOrderCorrectionFromAVehicleModelRemovesMostOfIt) {
+  Scenario s = vehicleScenario();
+  s.noise_nT = 0.0;
+  for (auto& src : s.vehicle->sources) src.eddy.setZero();
+  const auto run = Simulator(s).run();
+  const Equivalent eq = equivalent(s);
+  const Tetrahedron geo(s.nominalPositions());
+  const RangeModel exact = simulatedRangeModel(*s.vehicle, 0.0, 0.0, 1);
+  const RangeModel range = simulatedRangeModel(*s.vehicle, 0.2, 0.1, 1);
+  ASSERT_EQ(exact.induced[0], s.vehicle->sources[0].induced);
+  ASSERT_NE(range.induced[0], s.vehicle->sources[0].induced);
+  const std::size_t manoeuvre = s.segment("manoeuvre").samples;
+  double before = 0, after_exact = 0, after_range = 0, uniform_change = 0;
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    SensorVectors b;
+    for (int i = 0; i < 4; ++i) b[i] = eq.A[i] * (run[k].sample.raw[i] - eq.o[i]);
+    const SensorVectors ce = correctReRadiation(exact, geo, b), cr = correctReRadiation(range, geo, b);
+    for (int i = 0; i < 4; ++i) {
+      const Vec3& truth = run[k].truth.fields[i];
+      if (k < manoeuvre) {  // uniform field: the correction is (nearly) nothing
+        uniform_change = std::max(uniform_change, (ce[i] - b[i]).norm());
+        continue;
+      }
+      before = std::max(before, (b[i] - truth).norm());
+      after_exact = std::max(after_exact, (ce[i] - truth).norm());
+      after_range = std::max(after_range, (cr[i] - truth).norm());
+    }
+  }
+  std::printf("re-radiation left by the affine correction: max %.3f nT; after the first-order "
+              "correction with the vehicle's model %.3f nT, with a range model (20 %%, 0.1 m) %.3f nT; "
+              "change on the manoeuvre %.2g nT\n", before, after_exact, after_range, uniform_change);
+  EXPECT_GT(before, 0.5);
+  EXPECT_LT(after_exact, 0.25 * before);
+  EXPECT_LT(after_range, 0.5 * before);
+  EXPECT_LT(uniform_change, 1e-3);
+}
+
+}  // namespace
+}  // namespace magtensor

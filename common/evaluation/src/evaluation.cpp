@@ -1,6 +1,7 @@
 #include "magtensor/evaluation/evaluation.hpp"
 
 #include <chrono>
+#include <stdexcept>
 
 #include "magtensor/evaluation/tolles_lawson.hpp"
 
@@ -148,21 +149,28 @@ MethodEvaluation evaluateMethod(const std::string& method, const Scenario& scena
 LocalisationReport evaluateLocalisationFor(const std::string& compensation_method,
                                            const Scenario& scenario,
                                            const std::vector<SimulatedSample>& samples,
-                                           const IdentificationOptions& options) {
+                                           const IdentificationOptions& options,
+                                           const std::optional<RangeModel>& range_model) {
   const Tetrahedron geometry(scenario.nominalPositions());
   LocalisationReport report;
   report.compensation = compensation_method;
+  report.range_model = range_model;
   Calibration cal = calibrationFor(compensation_method, scenario, samples, options);
-  if (cal.hasEddy()) {
+  if (range_model && cal.kind != CalibrationKind::SensorLevel)
+    throw std::invalid_argument("a range model corrects sensor-level readings; '" +
+                                compensation_method + "' does not correct each sensor");
+  if (cal.hasEddy() || range_model) {
     // §10: the eddy terms need the stream. Run the filter over every segment in order (restarted
     // at segment boundaries, where the pose jumps) and hand localisation readings that the static
     // part of the calibration maps exactly onto the eddy-corrected fields:
-    // raw'_i = o_i + M_i⁻¹ B̂_i, so M_i (raw'_i − o_i) = B̂_i.
+    // raw'_i = o_i + M_i⁻¹ B̂_i, so M_i (raw'_i − o_i) = B̂_i. The range model's re-radiation
+    // correction is applied to B̂ the same way.
     std::vector<SimulatedSample> streamed = samples;
     EddyFilter filter;
     for (std::size_t k = 0; k < streamed.size(); ++k) {
       if (k > 0 && streamed[k].segment_index != streamed[k - 1].segment_index) filter.reset();
-      const SensorVectors b = filter.correct(cal, samples[k].sample.raw, samples[k].sample.sequence);
+      SensorVectors b = filter.correct(cal, samples[k].sample.raw, samples[k].sample.sequence);
+      if (range_model) b = correctReRadiation(*range_model, geometry, b);
       for (int i = 0; i < kSensorCount; ++i)
         streamed[k].sample.raw[i] = cal.sensors[i].offset + cal.sensors[i].M.partialPivLu().solve(b[i]);
     }

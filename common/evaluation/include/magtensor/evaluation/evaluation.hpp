@@ -8,6 +8,7 @@
 #include "magtensor/core/calibration.hpp"
 #include "magtensor/core/metrics.hpp"
 #include "magtensor/evaluation/floor.hpp"
+#include "magtensor/evaluation/reradiation.hpp"
 #include "magtensor/identification/identify.hpp"
 #include "magtensor/localisation/localisation_metrics.hpp"
 #include "magtensor/scenario/simulator.hpp"
@@ -46,14 +47,17 @@ MethodEvaluation evaluateMethod(const std::string& method, const Scenario& scena
 // Issue 5: localisation figures after the given compensation and without any.
 struct LocalisationReport {
   std::string compensation;  // method whose calibration was applied
+  std::optional<RangeModel> range_model;  // §10 re-radiation correction applied after it, if any
   LocalisationEvaluation compensated;
   LocalisationEvaluation uncompensated;
 };
-// The calibration comes from calibrationFor(compensation_method, ...).
+// The calibration comes from calibrationFor(compensation_method, ...). With a range model
+// (sensor-level calibrations only) the corrected readings also get correctReRadiation.
 LocalisationReport evaluateLocalisationFor(const std::string& compensation_method,
                                            const Scenario& scenario,
                                            const std::vector<SimulatedSample>& samples,
-                                           const IdentificationOptions& options = {});
+                                           const IdentificationOptions& options = {},
+                                           const std::optional<RangeModel>& range_model = {});
 
 // "none", "truth", identificationMethods(), then the §10 baseline "tolles-lawson".
 std::vector<std::string> evaluationMethods();
