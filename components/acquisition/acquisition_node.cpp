@@ -100,6 +100,9 @@ std::optional<AcquisitionConfig> acquisitionConfigFromCommandLine(int argc, char
     const double jump = xml.positive(l, "max_timestamp_jump_s", 10.0, 86400);
     c.max_timestamp_jump_ns = static_cast<std::int64_t>(jump * 1e9);
   }
+  if (const auto* r = xml.child(a, "refusal_log", false))
+    c.refusal_quiet_samples =
+        static_cast<std::size_t>(xml.integer(r, "quiet_samples", static_cast<long>(c.refusal_quiet_samples), 1, 1000000));
   if (const auto* e = xml.child(a, "at_end", false)) {
     c.exit_at_end = xml.boolean(e, "exit", true);
     c.drain_ms = static_cast<int>(xml.integer(e, "drain_ms", 5000, 0, 3600000));
@@ -276,17 +279,20 @@ int AcquisitionNode::run() {
   std::uint64_t slips = 0;
   bool ended = false;
   // Every refusal (a bad line, a sample beyond its limits, out of order) is counted and logged at
-  // debug level; the first of an episode (a run of refusals, dds::RefusalEpisodes: the source is
-  // one stream) is a warning naming the source and the problem (line, field, value, limits), the
-  // next valid sample ends it with samples_resumed: a stuck sensor cannot flood the log.
-  dds::RefusalEpisodes refusals;
+  // debug level; the first of an episode (refusals until quiet_samples valid samples in a row,
+  // dds::RefusalEpisodes: the source is one stream) is a warning naming the source and the
+  // problem (line, field, value, limits), samples_resumed ends it: a stuck or flapping sensor
+  // cannot flood the log. The valid samples inside an episode are published as any other.
+  dds::RefusalEpisodes refusals(c.refusal_quiet_samples);
   auto refuse = [&](const SampleRejection& rej, const std::string& detail) {
     I.counters.rejected(rej.reason);
     const bool start = refusals.refuse(0);
     auto log = start ? dds::warnLog("sample_rejected") : dds::debugLog("sample_refused");
     log.kv("source", source->describe()).kv("reason", rej.reason);
     if (rej.what) log.kv("field", rej.what->field).kv("value", rej.what->value).kv("min", rej.what->min).kv("max", rej.what->max);
-    log.kv("detail", start ? detail + "; further refusals are counted, not logged, until a valid sample" : detail);
+    log.kv("detail", start ? detail + "; further refusals are counted, not logged, until " +
+                                   std::to_string(c.refusal_quiet_samples) + " valid samples in a row"
+                             : detail);
   };
   while (!dds::Shutdown::requested()) {
     auto r = source->next(100ms);
@@ -310,8 +316,9 @@ int AcquisitionNode::run() {
       refuse(*order.rejection, source->describe() + ": " + order.rejection->message);
       continue;
     }
-    if (const std::size_t n = refusals.accept(0))
-      dds::infoLog("samples_resumed").kv("source", source->describe()).kv("sequence", s.sequence).kv("refused", n);
+    if (const auto e = refusals.accept(0))  // sequence: the last of the quiet run that ended it
+      dds::infoLog("samples_resumed").kv("source", source->describe()).kv("sequence", s.sequence)
+          .kv("refused", e->refused).kv("interleaved_valid", e->interleaved);
     if (order.warning) {
       warnings[order.warning->reason]++;
       dds::warnLog("sample_warning").kv("reason", order.warning->reason).kv("detail", order.warning->message);
@@ -345,8 +352,9 @@ int AcquisitionNode::run() {
     record.close();
     dds::infoLog("recorded").kv("file", c.record_file);
   }
-  for (const auto& [stream, refused] : refusals.open())  // an episode no valid sample ended
-    dds::infoLog("samples_still_refused").kv("source", source->describe()).kv("refused", refused);
+  for (const auto& [stream, e] : refusals.open())  // an episode no quiet run ended
+    dds::infoLog("samples_still_refused").kv("source", source->describe()).kv("refused", e.refused)
+        .kv("interleaved_valid", e.interleaved);
   const auto snap = I.counters.snapshot();
   {
     auto log = dds::infoLog(ended ? "source_exhausted" : "source_stopped");

@@ -28,6 +28,9 @@ struct AcquisitionConfig {
   bool exit_at_end = true;
   SampleLimits sample_limits;          // <limits field_full_scale_nT="" position_max_m=""/>
   std::int64_t max_timestamp_jump_ns = 10'000'000'000;  // <limits max_timestamp_jump_s=""/>
+  // <refusal_log quiet_samples=""/>: valid samples in a row that end an episode of refusals
+  // (dds::kRawSampleQuietRun says why 100).
+  std::size_t refusal_quiet_samples = dds::kRawSampleQuietRun;
   int drain_ms = 5000;               // at the end, wait this long for acknowledgments
   std::string record_file;           // also write every published sample here (text format)
 };

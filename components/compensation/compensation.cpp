@@ -12,8 +12,9 @@ TensorInvariants tensorInvariants(const Mat3& g) {
   return r;
 }
 
-Compensator::Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale)
-    : array_id_(array_id), geometry_(geometry), full_scale_(full_scale) {}
+Compensator::Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale,
+                         std::size_t refusal_quiet_samples)
+    : array_id_(array_id), geometry_(geometry), full_scale_(full_scale), episodes_(refusal_quiet_samples) {}
 
 namespace {
 // The first entry of `m` that is non-finite or beyond ±limit, named as its IDL field:
@@ -52,7 +53,7 @@ std::optional<Rejection> Compensator::offer(const Calibration& c, std::uint32_t 
 std::variant<TensorResult, Rejection> Compensator::process(const RawSample& s) {
   auto out = compute(s);
   if (auto* r = std::get_if<Rejection>(&out)) r->episode_start = episodes_.refuse(s.array_id);
-  else std::get<TensorResult>(out).refusals_ended = episodes_.accept(s.array_id);
+  else std::get<TensorResult>(out).episode_ended = episodes_.accept(s.array_id);
   return out;
 }
 

@@ -33,7 +33,8 @@ struct TensorResult {
   Vec3 calibrated_field = Vec3::Zero();    // sensor 1, body frame
   std::uint64_t calibration_version = 0;
   std::string calibration_method;
-  std::size_t refusals_ended = 0;  // process(): samples refused in the episode this one ended
+  // process(): the episode of refusals this sample ended (the quiet run's last valid sample).
+  std::optional<dds::RefusalEpisodes::Episode> episode_ended;
 };
 
 struct Rejection {
@@ -55,7 +56,8 @@ struct FullScale {
 
 class Compensator {
  public:
-  Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale = {});
+  Compensator(std::uint32_t array_id, const Tetrahedron& geometry, FullScale full_scale = {},
+              std::size_t refusal_quiet_samples = dds::kRawSampleQuietRun);
 
   // A calibration for `array_id` (already checked by checkCalibration()): used when it is for
   // our array and its version is above the one in use. Otherwise the rejection says why.
@@ -64,11 +66,12 @@ class Compensator {
 
   // Not const: a calibration with eddy terms (METHOD §10) keeps the derivative filter's state
   // across samples (restarted by a new calibration or a gap in the sequence numbers).
-  // Each refusal is one of an episode of its array's samples (Rejection::episode_start); the
-  // next valid sample of that array ends it (TensorResult::refusals_ended).
+  // Each refusal is one of an episode of its array's samples (Rejection::episode_start);
+  // refusal_quiet_samples consecutive valid samples of that array end it
+  // (TensorResult::episode_ended). Valid samples inside an episode are compensated as any other.
   std::variant<TensorResult, Rejection> process(const RawSample& s);
-  // Episodes not ended yet: array id -> samples refused so far.
-  const std::map<std::uint64_t, std::size_t>& openRefusals() const { return episodes_.open(); }
+  // Episodes not ended yet: array id -> counts so far.
+  const std::map<std::uint64_t, dds::RefusalEpisodes::Episode>& openRefusals() const { return episodes_.open(); }
 
  private:
   std::variant<TensorResult, Rejection> compute(const RawSample& s);

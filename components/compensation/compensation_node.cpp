@@ -53,6 +53,9 @@ std::optional<CompensationConfig> compensationConfigFromCommandLine(int argc, ch
     c.full_scale.field_nT = xml.positive(f, "field_nT", c.full_scale.field_nT);
     c.full_scale.gradient_nT_per_m = xml.positive(f, "gradient_nT_per_m", c.full_scale.gradient_nT_per_m);
   }
+  if (const auto* r = xml.child(e, "refusal_log", false))
+    c.refusal_quiet_samples =
+        static_cast<std::size_t>(xml.integer(r, "quiet_samples", static_cast<long>(c.refusal_quiet_samples), 1, 1000000));
   if (const auto* f = xml.child(e, "flow", false)) {
     const std::string p = xml.attr(f, "pace").value_or("real-time");
     if (p != "real-time" && p != "fast") xml.fail(f, "pace must be real-time or fast, not '" + p + "'");
@@ -118,7 +121,7 @@ m::TensorSample toMsg(const TensorResult& r) {
 struct CompensationNode::Impl {
   explicit Impl(CompensationConfig c)
       : config(std::move(c)),
-        logic(config.array.id, Tetrahedron(config.array.positions), config.full_scale),
+        logic(config.array.id, Tetrahedron(config.array.positions), config.full_scale, config.refusal_quiet_samples),
         participant(config.common),
         tensors(participant, config.common.topic("tensor")),
         status(participant, config.common, counters) {}
@@ -150,9 +153,9 @@ struct CompensationNode::Impl {
       return false;
     }
     const auto& result = std::get<TensorResult>(out);
-    if (result.refusals_ended)
+    if (const auto& e = result.episode_ended)  // sequence: the last of the quiet run that ended it
       dds::infoLog("samples_resumed").kv("topic", config.common.topic("raw_sample").name).kv("array_id", raw.array_id())
-          .kv("sequence", raw.sequence_number()).kv("refused", result.refusals_ended);
+          .kv("sequence", raw.sequence_number()).kv("refused", e->refused).kv("interleaved_valid", e->interleaved);
     if (!tensors.write(toMsg(result))) {
       counters.rejected("write_failed");
       dds::warnLog("write_failed").kv("sequence", raw.sequence_number());
@@ -163,9 +166,9 @@ struct CompensationNode::Impl {
   }
 
   // Every refusal is counted (ComponentStatus reject_reasons) and logged at debug level; the first
-  // of an episode (a run of one array's refused samples, dds::RefusalEpisodes) is a warning naming
-  // topic, field, value and limits, and samples_resumed ends it: a saturated sensor at 1 kHz
-  // gives two lines, not a thousand a second.
+  // of an episode (one array's refused samples until quiet_samples valid ones in a row,
+  // dds::RefusalEpisodes) is a warning naming topic, field, value and limits, and samples_resumed
+  // ends it: a saturated or flapping sensor at 1 kHz gives two lines, not a thousand a second.
   void reportRefusal(const m::RawArraySample& raw, const Rejection& rej) {
     counters.rejected(rej.reason);
     const std::string& topic = config.common.topic("raw_sample").name;
@@ -173,7 +176,8 @@ struct CompensationNode::Impl {
     log.kv("topic", topic).kv("array_id", raw.array_id()).kv("sequence", raw.sequence_number()).kv("reason", rej.reason);
     if (rej.what) log.kv("field", rej.what->field).kv("value", rej.what->value).kv("min", rej.what->min).kv("max", rej.what->max);
     log.kv("detail", rej.episode_start ? rej.message + "; further refusals of this array's samples are counted, not "
-                                                       "logged, until a valid one"
+                                                       "logged, until " + std::to_string(config.refusal_quiet_samples) +
+                                                       " valid ones in a row"
                                        : rej.message);
   }
 
@@ -282,9 +286,9 @@ int CompensationNode::run() {
   }
   I.calibration_reader.reset();
   I.tensors.waitForAcknowledgments(2000ms);
-  for (const auto& [array_id, refused] : I.logic.openRefusals())  // episodes no valid sample ended
+  for (const auto& [array_id, e] : I.logic.openRefusals())  // episodes no quiet run ended
     dds::infoLog("samples_still_refused").kv("topic", I.config.common.topic("raw_sample").name)
-        .kv("array_id", array_id).kv("refused", refused);
+        .kv("array_id", array_id).kv("refused", e.refused).kv("interleaved_valid", e.interleaved);
   const auto snap = I.counters.snapshot();
   dds::infoLog("compensation_stopped").kv("received", snap.received).kv("published", snap.published)
       .kv("rejected", snap.rejected);

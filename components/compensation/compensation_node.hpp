@@ -13,6 +13,9 @@ struct CompensationConfig {
   dds::ArraySettings array;
   CalibrationLimits calibration_limits;  // what a received calibration is checked against
   FullScale full_scale;                  // readings/outputs beyond it are refused
+  // <refusal_log quiet_samples=""/>: valid samples of an array in a row that end an episode of
+  // its refused samples (dds::kRawSampleQuietRun says why 100).
+  std::size_t refusal_quiet_samples = dds::kRawSampleQuietRun;
   std::string state_file;  // calibration in use kept here (<state file=""/>, --state-file); "" = off
   // <flow pace="real-time|fast" ack_wait_ms="2000" queue_histories="10"/>, --pace, --ack-wait-ms.
   // real-time (default): samples are compensated on the DDS thread, nothing ever waits for a

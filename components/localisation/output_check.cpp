@@ -57,12 +57,12 @@ void OutputGate::refuse(Step& s, Topic topic, std::uint32_t id, std::uint64_t se
 }
 
 void OutputGate::accept(Step& s, Topic topic) {
-  if (const std::size_t n = episodes_.accept(static_cast<std::uint64_t>(topic))) s.ended.push_back(EpisodeEnd{topic, n});
+  if (const auto e = episodes_.accept(static_cast<std::uint64_t>(topic))) s.ended.push_back(EpisodeEnd{topic, e->refused});
 }
 
 std::map<OutputGate::Topic, std::size_t> OutputGate::openEpisodes() const {
   std::map<Topic, std::size_t> out;
-  for (const auto& [topic, n] : episodes_.open()) out[static_cast<Topic>(topic)] = n;
+  for (const auto& [topic, e] : episodes_.open()) out[static_cast<Topic>(topic)] = e.refused;
   return out;
 }
 

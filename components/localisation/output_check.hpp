@@ -81,7 +81,9 @@ class OutputGate {
   void accept(Step& s, Topic topic);
 
   OutputFullScale fs_;
-  dds::RefusalEpisodes episodes_;       // streams: the two topics
+  // Streams: the two topics. Quiet run 1 (the next valid output ends an episode): outputs are
+  // rare (a few per pass), a flapping one cannot flood the log.
+  dds::RefusalEpisodes episodes_{1};
   std::set<std::uint32_t> open_written_;  // ids whose latest write is an open entry (≤ a few)
 };
 

@@ -18,5 +18,8 @@
          (every half history); in real time the acquisition never waits for a reader. -->
     <publish truth="true" wait_for_readers="0" reader_wait_ms="10000" ack_wait_ms="2000"/>
     <at_end exit="true" drain_ms="5000"/>
+    <!-- Refused lines and samples are counted each and logged once per episode, which ends
+         after quiet_samples valid samples in a row (FORMAT.md). -->
+    <refusal_log quiet_samples="100"/>
   </acquisition>
 </magtensor_component>

@@ -15,5 +15,8 @@
          acknowledged: bounded waits, at most ack_wait_ms, through a queue of queue_histories
          raw-reader histories; components/README.md, "Pace and flow"). The pace option overrides it. -->
     <flow pace="real-time" ack_wait_ms="2000" queue_histories="10"/>
+    <!-- Refused samples are counted each and logged once per episode, which ends after
+         quiet_samples valid samples of the array in a row (components/README.md). -->
+    <refusal_log quiet_samples="100"/>
   </compensation>
 </magtensor_component>

@@ -113,7 +113,7 @@ TEST(CompensatorTest, RefusesBadSamplesNamingThem) {
 // episode (the node's one warning) and the next valid sample ends it with the count (its one
 // end line). Another array's samples are their own stream; the good samples around are kept.
 TEST(CompensatorTest, RefusalsComeInEpisodesAndTheGoodSamplesAroundThemAreKept) {
-  Compensator c(1, Tetrahedron(rightAngle()));
+  Compensator c(1, Tetrahedron(rightAngle()), FullScale{}, 10);  // ended by 10 valid samples in a row
   c.offer(linearised(5), 1);
   std::vector<std::uint64_t> tensors;
   std::vector<std::size_t> ended;
@@ -127,7 +127,7 @@ TEST(CompensatorTest, RefusalsComeInEpisodesAndTheGoodSamplesAroundThemAreKept) 
       return;
     }
     const auto& t = std::get<TensorResult>(out);
-    if (t.refusals_ended) ended.push_back(t.refusals_ended);
+    if (t.episode_ended) ended.push_back(t.episode_ended->refused);
     EXPECT_TRUE(t.compensated_valid);
     EXPECT_TRUE(t.compensated.allFinite());
     tensors.push_back(t.sequence);
@@ -150,7 +150,7 @@ TEST(CompensatorTest, RefusalsComeInEpisodesAndTheGoodSamplesAroundThemAreKept) 
   for (std::uint64_t k = 0; k < 10; ++k) want.push_back(k);
   for (std::uint64_t k = 1010; k < 1020; ++k) want.push_back(k);
   EXPECT_EQ(tensors, want);
-  EXPECT_EQ(c.openRefusals(), (std::map<std::uint64_t, std::size_t>{{2, 10}}));
+  EXPECT_EQ(c.openRefusals(), (std::map<std::uint64_t, dds::RefusalEpisodes::Episode>{{2, {10, 0, 0}}}));
 
   // A single refusal between valid samples is an episode of one; output refusals count too.
   Compensator d(1, Tetrahedron(rightAngle()), FullScale{1e6, 1.0});  // |G'| entries here are ~10 nT/m
@@ -163,7 +163,54 @@ TEST(CompensatorTest, RefusalsComeInEpisodesAndTheGoodSamplesAroundThemAreKept) 
   EXPECT_EQ(rej.what->field.rfind("raw_gradient(", 0), 0u) << rej.what->field;
   EXPECT_EQ(rej.what->max, 1.0);
   EXPECT_FALSE(std::get<Rejection>(d.process(sample(1))).episode_start);
-  EXPECT_EQ(d.openRefusals().at(1), 2u);
+  EXPECT_EQ(d.openRefusals().at(1).refused, 2u);
+}
+
+// A flapping sensor (one flaky bit at 1 kHz: good, bad, good, bad...) with the default quiet run
+// (100): one warning for the whole run, every good sample compensated and published, and the
+// episode ends only after 100 valid samples in a row, counting the good ones between the bad.
+TEST(CompensatorTest, AFlappingSensorGivesOneWarningAndEveryGoodSampleIsKept) {
+  Compensator c(1, Tetrahedron(rightAngle()));
+  c.offer(linearised(5), 1);
+  std::vector<std::uint64_t> tensors, want;
+  std::size_t warnings = 0, refused = 0;
+  std::vector<dds::RefusalEpisodes::Episode> ended;
+  std::vector<std::uint64_t> ended_at;
+  auto feed = [&](const RawSample& s) {
+    auto out = c.process(s);
+    if (auto* rej = std::get_if<Rejection>(&out)) {
+      ++refused;
+      warnings += rej->episode_start;
+      return;
+    }
+    const auto& t = std::get<TensorResult>(out);
+    if (t.episode_ended) {
+      ended.push_back(*t.episode_ended);
+      ended_at.push_back(t.sequence);
+    }
+    EXPECT_TRUE(t.compensated_valid && t.compensated.allFinite());
+    tensors.push_back(t.sequence);
+  };
+  std::uint64_t seq = 0;
+  for (; seq < 1000; ++seq) {
+    RawSample s = sample(seq);
+    if (seq % 2) s.raw[1].z() = 1.5e6;  // every odd sample beyond the 1e6 nT field full scale
+    else want.push_back(seq);
+    feed(s);
+  }
+  EXPECT_EQ(warnings, 1u);
+  EXPECT_TRUE(ended.empty());
+  for (; seq < 1150; ++seq) {  // 150 good in a row: the 100th ends the episode
+    want.push_back(seq);
+    feed(sample(seq));
+  }
+  EXPECT_EQ(refused, 500u);
+  EXPECT_EQ(tensors, want);  // all 650 good samples, in order
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_EQ(ended[0].refused, 500u);
+  EXPECT_EQ(ended[0].interleaved, 499u);  // the good samples between the first (1) and last (999) bad: 2, 4 … 998
+  EXPECT_EQ(ended_at[0], 1099u);          // the 100th valid sample after the last bad one
+  EXPECT_TRUE(c.openRefusals().empty());
 }
 
 // §10: with eddy terms the compensator keeps the derivative filter's state across samples and

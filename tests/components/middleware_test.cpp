@@ -129,20 +129,48 @@ TEST(ConfigTest, PositiveNumbersAreCheckedWithOneMessage) {
 
 // The episode rule the compensator, the acquisition and the localiser share.
 TEST(RefusalEpisodesTest, OneEpisodePerRunOfRefusalsOnAStream) {
-  RefusalEpisodes r;
-  EXPECT_EQ(r.accept(1), 0u);  // nothing refused: no episode to end
+  using E = RefusalEpisodes::Episode;
+  RefusalEpisodes r;  // quiet run 1: the next valid item ends an episode (the localiser's)
+  EXPECT_EQ(r.accept(1), std::nullopt);  // nothing refused: no episode to end
   int starts = 0;
   for (int i = 0; i < 1000; ++i) starts += r.refuse(1);
   EXPECT_EQ(starts, 1);
   EXPECT_TRUE(r.refuse(2));  // another stream has its own episode
-  EXPECT_EQ(r.open(), (std::map<std::uint64_t, std::size_t>{{1, 1000}, {2, 1}}));
-  EXPECT_EQ(r.accept(1), 1000u);
-  EXPECT_EQ(r.accept(1), 0u);  // ended once
-  EXPECT_TRUE(r.refuse(1));    // the next refusal opens a new one
-  EXPECT_EQ(r.accept(2), 1u);
-  EXPECT_EQ(r.accept(1), 1u);
+  EXPECT_EQ(r.open(), (std::map<std::uint64_t, E>{{1, E{1000, 0, 0}}, {2, E{1, 0, 0}}}));
+  EXPECT_EQ(r.accept(1), (E{1000, 0, 1}));
+  EXPECT_EQ(r.accept(1), std::nullopt);  // ended once
+  EXPECT_TRUE(r.refuse(1));              // the next refusal opens a new one
+  EXPECT_EQ(r.accept(2), (E{1, 0, 1}));
+  EXPECT_EQ(r.accept(1), (E{1, 0, 1}));
   EXPECT_TRUE(r.open().empty());
   EXPECT_EQ((OutOfScale{"raw[2].y", 2e6, -1e6, 1e6}.describe()), "raw[2].y = 2e+06 outside [-1e+06, 1e+06]");
+}
+
+// Hysteresis: a flapping stream (good, bad, good, bad...) is one episode; it ends only at the
+// quiet run's last valid item, with the refusals and the valid items between them counted.
+TEST(RefusalEpisodesTest, AFlappingStreamIsOneEpisodeEndedOnlyByAQuietRun) {
+  using E = RefusalEpisodes::Episode;
+  RefusalEpisodes r(100);
+  EXPECT_EQ(r.quietRun(), 100u);
+  int starts = 0, ends = 0;
+  for (int i = 0; i < 1000; ++i) {  // 500 pairs: bad, good
+    starts += r.refuse(7);
+    ends += r.accept(7).has_value();
+    if (i % 100 == 0) starts += r.refuse(8);  // another stream: its own episode
+  }
+  EXPECT_EQ(starts, 2);
+  EXPECT_EQ(ends, 0);
+  EXPECT_EQ(r.open().at(7), (E{1000, 999, 1}));
+  for (int i = 0; i < 98; ++i) EXPECT_EQ(r.accept(7), std::nullopt);  // 99 in a row: not yet
+  EXPECT_EQ(r.open().at(7), (E{1000, 999, 99}));
+  EXPECT_FALSE(r.refuse(7));  // a refusal in the quiet run continues the episode, no new warning
+  EXPECT_EQ(r.open().at(7), (E{1001, 1098, 0}));
+  for (int i = 0; i < 99; ++i) EXPECT_EQ(r.accept(7), std::nullopt);
+  EXPECT_EQ(r.accept(7), (E{1001, 1098, 100}));  // the 100th valid item in a row ends it
+  EXPECT_EQ(r.accept(7), std::nullopt);
+  EXPECT_EQ(r.open(), (std::map<std::uint64_t, E>{{8, E{10, 0, 0}}}));  // stream 7's items never touched it
+  EXPECT_TRUE(r.refuse(7));  // after the end, a refusal opens a new episode
+  EXPECT_EQ(RefusalEpisodes(0).quietRun(), 1u);
 }
 
 // What no reader asked for is a typo, not something to ignore: refused with file, line, element.

@@ -238,8 +238,9 @@ def case_identifier_takeover(s):
 def case_replay_and_stream(s):
     """A recorded CSV replays, and a TCP line stream on loopback delivers, every sample; bad
     lines in the stream are rejected and the good lines around them are kept. The log has one
-    warning per episode (a run of refused lines) naming the first bad line, and one
-    samples_resumed line with the episode's count, not one warning per bad line."""
+    warning per episode (refused lines until 100 valid ones in a row) naming the first bad line,
+    and one samples_resumed line with the episode's counts, not one warning per bad line: a
+    flapping source (good, bad, good, bad...) is one episode too."""
     record = os.path.join(s.work, "recorded.csv")
     acq0 = s.acquisition("acquisition-record", "--record", record, "--truth", "false")
     expect_clean_exit(acq0, acq0.wait_exit(60))
@@ -266,38 +267,62 @@ def case_replay_and_stream(s):
     rec2 = s.recorder("recorder-stream", "--timeout-ms", "60000")
     rec2.wait_log(r"event=tensor_writer_matched", 20)
     s.writer_sees_recorders(comp, 2)
-    acq2 = s.start("acquisition-stream", "magtensor-acquisition", "acquisition.xml", "--source", "stream",
+    # A quiet run of 110 instead of deploy/config's 100: the end lines show the configured one is used.
+    quiet, quiet_cfg = 110, os.path.join(s.work, "acquisition-quiet.xml")
+    with open(os.path.join(s.cfg, "acquisition.xml")) as f:
+        text = f.read()
+    check('<refusal_log quiet_samples="100"/>' in text, "acquisition.xml no longer has <refusal_log quiet_samples=\"100\"/>")
+    text = text.replace('<refusal_log quiet_samples="100"/>', f'<refusal_log quiet_samples="{quiet}"/>')
+    text = text.replace('qos_file="../qos/magtensor.xml"', f'qos_file="{s.src}/deploy/qos/magtensor.xml"')
+    text = text.replace('scenario="../scenarios/paper.xml"', f'scenario="{s.src}/deploy/scenarios/paper.xml"')
+    with open(quiet_cfg, "w") as f:
+        f.write(text)
+    acq2 = s.start("acquisition-stream", "magtensor-acquisition", quiet_cfg, "--source", "stream",
                    "--stream", f"tcp://127.0.0.1:{port}", "--pace", "fast", "--wait-readers", "1")
     # (--pace fast: the whole file arrives in one burst, far above the 10 Hz profile; a fast
     # replay paces itself to the readers' acknowledgments, a real-time stream would not.)
     conn, _ = server.accept()
-    bad_at, run_at, run = 300, 500, 200  # one bad line, then a run of 200 (a stuck source)
-    payload = "\n".join(lines[:bad_at] + ["1,2,not-a-sample"] + lines[bad_at:run_at] + ["1,2,not-a-sample"] * run +
-                        lines[run_at:]) + "\n"
+    # One bad line, 20 flapping pairs (good, bad), a run of 200 bad (a stuck source), each episode
+    # followed by at least 120 good lines (more than the quiet run that ends it).
+    bad_line, run, flaps = "1,2,not-a-sample", 200, 20
+    stream, first, last = lines[:100], [], []  # lines[0] is the CSV header: stream line k is stream[k - 1]
+    def episode(bad):
+        first.append(len(stream) + bad.index(bad_line) + 1)
+        stream.extend(bad)
+        last.append(len(stream) - 1)
+    episode([bad_line])
+    stream.extend(lines[100:220])
+    episode([x for l in lines[220:220 + flaps] for x in (l, bad_line)])
+    stream.extend(lines[220 + flaps:360])
+    episode([bad_line] * run)
+    stream.extend(lines[360:])
+    payload = "\n".join(stream) + "\n"
+    rejected = 1 + flaps + run
+    # Each episode ends at the quiet-th good line after its last bad one (column 2: sequence).
+    ends = [int(stream[i + quiet].split(",")[1]) for i in last]
     conn.sendall(payload.encode())
     conn.close()
     server.close()
     expect_clean_exit(acq2, acq2.wait_exit(60))
     m, _ = acq2.wait_log(r"event=source_exhausted published=(\d+) rejected=(\d+)", 5)  # its last line
-    check(m.groups() == ("650", str(run + 1)), f"acquisition counters {m.groups()}, expected 650 published, "
-          f"{run + 1} rejected")
+    check(m.groups() == ("650", str(rejected)), f"acquisition counters {m.groups()}, expected 650 published, "
+          f"{rejected} rejected")
     warn = re.compile(r"level=warn .*event=sample_rejected source=tcp://127\.0\.0\.1:\d+ reason=wrong_field_count "
                       r"detail=\"?tcp://127\.0\.0\.1:\d+:(\d+):")
-    # lines[0] is the CSV header, so the bad line is line bad_at + 1 of the stream, the run
-    # starts after it and the 200 good lines that follow.
-    first = [int(m.group(1)) for m in map(warn.search, acq2.lines) if m]
-    want = [bad_at + 1, run_at + 2]
-    check(first == want, f"refusal warnings name lines {first}, expected one per episode at {want}")
-    resumed = [int(m.group(1)) for m in map(re.compile(r"event=samples_resumed source=\S+ sequence=\d+ refused=(\d+)").search,
-                                             acq2.lines) if m]
-    check(resumed == [1, run], f"samples_resumed refused counts {resumed}, expected [1, {run}]")
-    check(sum("event=sample_rejected" in l for l in acq2.lines) == 2, "a refusal logged outside its episode's warning")
+    named = [int(m.group(1)) for m in map(warn.search, acq2.lines) if m]
+    check(named == first, f"refusal warnings name lines {named}, expected one per episode at {first}")
+    rx = re.compile(r"event=samples_resumed source=\S+ sequence=(\d+) refused=(\d+) interleaved_valid=(\d+)")
+    resumed = [tuple(map(int, m.groups())) for m in map(rx.search, acq2.lines) if m]
+    want = [(e, n, k) for e, (n, k) in zip(ends, [(1, 0), (flaps, flaps - 1), (run, 0)])]
+    check(resumed == want, f"samples_resumed (sequence, refused, interleaved valid) {resumed}, expected {want}")
+    check(sum("event=sample_rejected" in l for l in acq2.lines) == 3, "a refusal logged outside its episode's warning")
     expect_clean_exit(rec2, rec2.wait_exit(60))
     j2 = rec2.json()
     check(j2["met"] and j2["missing"] == 0, f"stream incomplete: {j2}")
     check(j2["verify"]["max_abs_diff_raw_nT_per_m"] == 0.0, f"streamed G' differs: {j2['verify']}")
     expect_clean_exit(comp, comp.stop())
-    print(f"CSV replay 650/650, TCP stream 650/650 with {run + 1} bad lines rejected in 2 episodes (2 warnings)")
+    print(f"CSV replay 650/650, TCP stream 650/650 with {rejected} bad lines (one, {flaps} flapping, a run of {run}) "
+          "rejected in 3 episodes (3 warnings)")
 
 
 def case_cli_and_config_errors(s):
@@ -384,6 +409,14 @@ def case_cli_and_config_errors(s):
                    '<limits position_max_m="-5"/>',
                    r"/magtensor_component/acquisition/limits: attribute 'position_max_m' must be a positive number, "
                    r"not '-5'")
+    refused_config("compensation-bad-quiet-run", "magtensor-compensation", "compensation.xml", "<compensation>",
+                   '<refusal_log quiet_samples="0"/>',
+                   r"/magtensor_component/compensation/refusal_log: attribute 'quiet_samples' must be an integer in "
+                   r"1\.\.1000000, not '0'")
+    refused_config("acquisition-bad-quiet-run", "magtensor-acquisition", "acquisition.xml", "<acquisition>",
+                   '<refusal_log quiet_samples="2.5"/>',
+                   r"/magtensor_component/acquisition/refusal_log: attribute 'quiet_samples' must be an integer in "
+                   r"1\.\.1000000, not '2\.5'")
     print("--help of every tool, config, method, QoS-rate, flow and full-scale errors named")
 
 

@@ -3,10 +3,12 @@
 // with chosen values, waits for readers to match, and reports how many matched.
 //   --what calibration|raw|status   --version V|max   --e VALUE   --kind N   --identifier NAME
 //   --claim NAME (status: the component it claims to be, state error)
-//   --count N   --match-wait-ms MS   plus the common options (--security-dir, --domain, ...)
+//   --every-other X (raw: odd samples read X)   --count N   --match-wait-ms MS
+//   plus the common options (--security-dir, --domain, ...)
 #include <chrono>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -27,9 +29,13 @@ int injectMain(int argc, char** argv) {
     dds::CommandLine cli("magtensor-test-inject", "Injects calibrations or raw samples (tests only).");
     std::string what = "calibration", version = "now", identifier = "intruder", claim = "compensation";
     double e = 1e-4, count = 3, wait_ms = 10000, kind = 1, readers = 1;
+    std::optional<double> every_other;  // raw: odd samples read this instead of --e (a flapping sensor)
     cli.add("--what", "W", "calibration or raw", [&](const std::string& v) { what = v; });
     cli.add("--version", "V", "calibration version, 'max' or 'now'", [&](const std::string& v) { version = v; });
     cli.add("--e", "X", "value of every E entry", [&](const std::string& v) { e = dds::parseNumber(v, "--e"); });
+    cli.add("--every-other", "X", "raw: every second sample reads X", [&](const std::string& v) {
+      every_other = dds::parseNumber(v, "--every-other");
+    });
     cli.add("--kind", "N", "raw kind value", [&](const std::string& v) { kind = dds::parseNumber(v, "--kind"); });
     cli.add("--identifier", "NAME", "identifier field", [&](const std::string& v) { identifier = v; });
     cli.add("--claim", "NAME", "status: component name it claims", [&](const std::string& v) { claim = v; });
@@ -87,7 +93,8 @@ int injectMain(int argc, char** argv) {
       s.array_id = 1;
       for (int i = 0; i < static_cast<int>(count); ++i) {
         s.sequence = 1000000 + i;
-        for (auto& b : s.raw) b = Vec3(e, e, e);
+        const double v = every_other && i % 2 ? *every_other : e;
+        for (auto& b : s.raw) b = Vec3(v, v, v);
         w.write(dds::toRawMsg(s));
         w.paceToReaders(std::chrono::milliseconds(5000));  // none overwritten unread: tests count them
       }

@@ -583,49 +583,61 @@ def case_status_identity(s):
 
 
 def case_refusal_episodes(s):
-    """A saturated sensor floods nothing: the compensator counts every refused sample
-    (ComponentStatus), logs one warning per episode (a run of one array's refused samples) naming
-    topic, field, value and limits, and one samples_resumed line with how many were refused when a
-    valid sample ends it; an episode still open at stop is summed up. Every valid sample around the
-    episodes is compensated and published."""
+    """A saturated or flapping sensor floods nothing: the compensator counts every refused sample
+    (ComponentStatus), logs one warning per episode (one array's refused samples until 100 valid
+    ones in a row, the default <refusal_log quiet_samples>) naming topic, field, value and limits,
+    and one samples_resumed line with how many were refused and how many valid samples came
+    between them when the quiet run ends it; an episode still open at stop is summed up. Every
+    valid sample, inside the episodes too, is compensated and published."""
     mon = s.start("monitor", "magtensor-monitor", "monitor.xml")
     comp = s.start("compensation", "magtensor-compensation", "compensation.xml")
     mon.wait_log(r"event=component_status name=compensation .*state=running", 30)
     # Constant readings on every sensor and axis (G' = 0): 1e3 nT is valid, the others beyond the
     # 1e6 nT field full scale (compensation.xml's default). The injector paces itself to the
     # compensator's acknowledgments, and each run starts once the status counted the one before.
-    runs = [("good-1", "1000", 20), ("saturated-1", "2e6", 1000), ("good-2", "1000", 20),
-            ("saturated-2", "-5e6", 300), ("good-3", "1000", 20), ("saturated-3", "3e6", 50)]
+    # (name, value, count, value of every second sample or None, valid samples in the run)
+    runs = [("good-1", "1000", 20, None, 20),
+            ("saturated-1", "2e6", 1000, None, 0),
+            ("good-2", "1000", 20, None, 20),        # shorter than the quiet run: inside the episode
+            ("saturated-2", "-5e6", 300, None, 0),   # the same episode: no new warning
+            ("good-3", "1000", 100, None, 100),      # the quiet run: ends it (1300 refused, 20 between)
+            ("flapping", "1000", 400, "3e6", 200),   # good, bad, good, bad...: one episode
+            ("good-4", "1000", 100, None, 100),      # ends it (200 refused, 199 between)
+            ("saturated-3", "-4e6", 50, None, 0)]    # still open at stop
     sent = good = 0
     status = r"event=component_status name=compensation .* received={} published={} rejected={} "
-    for name, e, n in runs:
+    for name, e, n, other, valid in runs:
         mark = len(mon.lines)
-        p = start_inject(s, name, "--what", "raw", "--e", e, "--count", str(n), "--match-wait-ms", "20000")
+        extra = ("--every-other", other) if other else ()
+        p = start_inject(s, name, "--what", "raw", "--e", e, *extra, "--count", str(n), "--match-wait-ms", "20000")
         check(p.wait_exit(90) == 0 and p.json() == {"matched": 1, "acked": True},
               f"{name}: not every sample reached the compensator: {p.stdout}; log {p.log_path}")
         sent += n
-        good += n if name.startswith("good") else 0
+        good += valid
         mon.wait_log(status.format(sent, good, sent - good), 30, mark)
-    expect = {"samples_resumed": [1000, 300], "samples_still_refused": [50]}
+    expect = {"samples_resumed": [(1300, 20), (200, 199)], "samples_still_refused": [(50, 0)]}
     check(comp.stop() == 0, f"compensation did not stop cleanly; log {comp.log_path}")
     warn = re.compile(r"level=warn .*event=sample_rejected topic=magtensor/raw_array_sample array_id=1 sequence=\d+ "
                       r"reason=sample_out_of_range field=raw\[0\]\.x value=(\S+) min=-1000000 max=1000000 detail=")
     warnings = [float(m.group(1)) for m in map(warn.search, comp.lines) if m]
-    check(warnings == [2e6, -5e6, 3e6], f"expected one warning per episode naming field, value and limits, got "
+    check(warnings == [2e6, 3e6, -4e6], f"expected one warning per episode naming field, value and limits, got "
           f"{warnings}; log {comp.log_path}")
     for event, want in expect.items():
-        rx = re.compile(rf"event={event} topic=magtensor/raw_array_sample array_id=1 (?:sequence=\d+ )?refused=(\d+)")
-        got = [int(m.group(1)) for m in map(rx.search, comp.lines) if m]
-        check(got == want, f"{event}: refused counts {got}, expected {want}; log {comp.log_path}")
+        rx = re.compile(rf"event={event} topic=magtensor/raw_array_sample array_id=1 (?:sequence=\d+ )?refused=(\d+) "
+                        r"interleaved_valid=(\d+)")
+        got = [(int(m.group(1)), int(m.group(2))) for m in map(rx.search, comp.lines) if m]
+        check(got == want, f"{event}: (refused, interleaved valid) {got}, expected {want}; log {comp.log_path}")
     logged = [l for l in comp.lines if "event=sample_rejected" in l]
-    check(len(logged) == 3, f"{len(logged)} refusal lines for 3 episodes of 1350 refusals: {logged[:5]}")
+    check(len(logged) == 3, f"{len(logged)} refusal lines for 3 episodes of 1550 refusals: {logged[:5]}")
     m, _ = comp.wait_log(r"event=compensation_stopped received=(\d+) published=(\d+) rejected=(\d+)", 5)
-    check(m.groups() == ("1410", "60", "1350"), f"compensator counters {m.groups()}, expected 1410/60/1350")
+    check(m.groups() == (str(sent), str(good), str(sent - good)),
+          f"compensator counters {m.groups()}, expected {sent}/{good}/{sent - good}")
     last = [l for l in mon.lines if "event=component_status name=compensation" in l][-1]
-    check("rejected.sample_out_of_range=1350 " in last, f"status does not count every refusal: {last}")
+    check(f"rejected.sample_out_of_range={sent - good} " in last, f"status does not count every refusal: {last}")
     check(mon.stop() == 0, "monitor did not stop cleanly")
-    print("1350 saturated samples in 3 episodes: 3 warnings (field, value, limits), samples_resumed refused=1000 "
-          "and 300, samples_still_refused refused=50 at stop; all 60 valid samples published; status counts 1350")
+    print(f"{sent - good} refused samples (saturated, flapping) in 3 episodes: 3 warnings (field, value, limits), "
+          f"samples_resumed (refused, interleaved valid) (1300, 20) and (200, 199), samples_still_refused 50 at stop; "
+          f"all {good} valid samples published; status counts {sent - good}")
 
 
 CASES = {"calibration_persisted": case_calibration_persisted, "bad_inputs": case_bad_inputs,"secured_pipeline": case_secured_pipeline, "capture": case_capture,

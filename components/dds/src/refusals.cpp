@@ -11,15 +11,20 @@ std::string OutOfScale::describe() const {
   return o.str();
 }
 
-bool RefusalEpisodes::refuse(std::uint64_t stream) { return ++open_[stream] == 1; }
+bool RefusalEpisodes::refuse(std::uint64_t stream) {
+  Episode& e = open_[stream];
+  e.interleaved += e.quiet;  // the valid items since the last refusal were inside the episode
+  e.quiet = 0;
+  return ++e.refused == 1;
+}
 
-std::size_t RefusalEpisodes::accept(std::uint64_t stream) {
-  if (open_.empty()) return 0;  // the common case: nothing refused, no lookup
+std::optional<RefusalEpisodes::Episode> RefusalEpisodes::accept(std::uint64_t stream) {
+  if (open_.empty()) return std::nullopt;  // the common case: nothing refused, no lookup
   const auto it = open_.find(stream);
-  if (it == open_.end()) return 0;
-  const std::size_t n = it->second;
+  if (it == open_.end() || ++it->second.quiet < quiet_run_) return std::nullopt;
+  const Episode e = it->second;
   open_.erase(it);
-  return n;
+  return e;
 }
 
 }  // namespace magtensor::dds
