@@ -44,3 +44,11 @@ add_test(NAME eval.vehicle_localisation_spread
           $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/vehicle.xml
           ${MAGTENSOR_SOURCE_DIR}/README.md)
 set_tests_properties(eval.vehicle_localisation_spread PROPERTIES LABELS eval TIMEOUT 900)
+
+# Issue 13: sensor-level against the pass-noise floor and the Cramér–Rao floor with a 400- and a
+# 4000-sample manoeuvre on the issue's 0.4 m / 0.02 nT configuration (METHOD §10).
+add_test(NAME eval.manoeuvre_length
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/manoeuvre_length.py
+          $<TARGET_FILE:magtensor-eval> ${MAGTENSOR_SOURCE_DIR}/deploy/scenarios/paper.xml
+          ${MAGTENSOR_SOURCE_DIR}/README.md)
+set_tests_properties(eval.manoeuvre_length PROPERTIES LABELS eval TIMEOUT 600)
