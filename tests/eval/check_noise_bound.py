@@ -13,10 +13,11 @@ usage: check_noise_bound.py EVAL SCENARIO.xml..."""
 import json
 import math
 import os
-import re
 import subprocess
 import sys
 import tempfile
+
+from scenario_copies import seed_of, with_seed
 
 SEEDS = 6
 EVAL, SCENARIOS = sys.argv[1], sys.argv[2:]
@@ -25,15 +26,14 @@ failures = []
 with tempfile.TemporaryDirectory() as tmp:
     for path in SCENARIOS:
         text = open(path).read()
-        seed = re.search(r"<seed>(\d+)</seed>", text)
-        if not seed:
+        if seed_of(text) is None:
             failures.append(f"{path}: no <seed>")
             continue
         ratios = {}  # method -> list of rms_after / floor_noise, one per seed
         for k in range(SEEDS):
             copy = os.path.join(tmp, f"seed{k}_" + os.path.basename(path))
             with open(copy, "w") as out:
-                out.write(text[:seed.start(1)] + str(int(seed.group(1)) + k) + text[seed.end(1):])
+                out.write(with_seed(text, k))
             run = subprocess.run([EVAL, "--scenario", copy, "--json", "--no-localisation"],
                                  capture_output=True, text=True, timeout=600)
             if run.returncode != 0:

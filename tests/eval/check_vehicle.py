@@ -15,13 +15,12 @@ refined goal's miss to the hull's response to the non-uniform part of the target
 With README.md as third argument, the lines of its block after "<!-- eval.vehicle_goals -->"
 must be printed, in order (whitespace runs compared as one space).
 usage: check_vehicle.py EVAL vehicle.xml [README.md]"""
-import json
 import os
-import subprocess
 import sys
 import tempfile
 
 from readme_block import check_block
+from scenario_copies import eval_json, uniform_response, without_vehicle
 
 EVAL, SCENARIO = sys.argv[1], sys.argv[2]
 README = sys.argv[3] if len(sys.argv) > 3 else None
@@ -43,15 +42,11 @@ RANGE = "0.2,0.1,1"  # simulated range model: sd 20 % on every chi entry, 0.1 m 
 
 
 def run(scenario, methods, localisation, extra=()):
-    args = [EVAL, "--scenario", scenario, "--json", *extra]
+    args = [*extra]
     for m in methods:
         args += ["--method", m]
     args += ["--localisation-compensation", localisation] if localisation else ["--no-localisation"]
-    out = subprocess.run(args, capture_output=True, text=True, timeout=900)
-    if out.returncode != 0:
-        print(out.stderr)
-        sys.exit(1)
-    return json.loads(out.stdout)
+    return eval_json(EVAL, scenario, args, timeout=900)
 
 
 doc = run(SCENARIO, ["none", "truth", "sensor-level", "sensor-level-eddy", "tolles-lawson"],
@@ -94,17 +89,16 @@ if not failures:
 
     # Localisation: the same scenario without the <vehicle> element is the reference.
     text = open(SCENARIO).read()
-    a, b = text.index("<vehicle>"), text.index("</vehicle>") + len("</vehicle>")
     with tempfile.TemporaryDirectory() as tmp:
         bare = os.path.join(tmp, "no_vehicle.xml")
         with open(bare, "w") as out:
-            out.write(text[:a] + text[b:])
+            out.write(without_vehicle(text))
         ref = run(bare, ["none"], "sensor-level")
         # Attribution: the same vehicle, calibration manoeuvre and eddy method, but the hull's
         # response to the target's field made uniform (FORMAT.md, <vehicle response="uniform">).
         uniform = os.path.join(tmp, "uniform_response.xml")
         with open(uniform, "w") as out:
-            out.write(text[:a] + '<vehicle response="uniform">' + text[a + len("<vehicle>"):])
+            out.write(uniform_response(text))
         uniform_doc = run(uniform, ["sensor-level-eddy"], "sensor-level-eddy")
     # The refined estimator (window of sensor vectors) now works at the 0.02 % level, where the
     # hull's induced response to the target's own field (METHOD §10: no uniform-field

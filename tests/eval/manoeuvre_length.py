@@ -11,13 +11,12 @@ over its floor shrinks with the manoeuvre's length, and at 4000 samples both met
 5 % of their floors.
 With README.md as third argument, the block after "<!-- eval.manoeuvre_length -->" must be printed.
 usage: manoeuvre_length.py EVAL paper.xml [README.md]"""
-import json
 import os
-import subprocess
 import sys
 import tempfile
 
 from readme_block import check_block
+from scenario_copies import eval_json
 
 EVAL, PAPER = sys.argv[1], sys.argv[2]
 README = sys.argv[3] if len(sys.argv) > 3 else None
@@ -46,12 +45,8 @@ with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, f"manoeuvre{n}.xml")
         with open(path, "w") as out:
             out.write(edit(text, 'name="manoeuvre" samples="400"', f'name="manoeuvre" samples="{n}"'))
-        run = subprocess.run([EVAL, "--scenario", path, "--json", "--no-localisation",
-                              "--method", "sensor-level", "--method", "tolles-lawson"],
-                             capture_output=True, text=True, timeout=600)
-        if run.returncode != 0:
-            sys.exit(run.stderr)
-        for m in json.loads(run.stdout)["methods"]:
+        doc = eval_json(EVAL, path, ["--no-localisation", "--method", "sensor-level", "--method", "tolles-lawson"])
+        for m in doc["methods"]:
             results[(m["name"], n)] = m
             say(f"0.4 m array, 0.02 nT, {n:4d}-sample manoeuvre, {m['name']:13s}: rms {m['rms_after_nT_per_m']:.4f}, "
                 f"pass-noise floor {m['floor_noise_nT_per_m']:.4f} (x{m['rms_after_nT_per_m'] / m['floor_noise_nT_per_m']:.2f}), "

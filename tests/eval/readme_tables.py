@@ -31,6 +31,8 @@ import shlex
 import subprocess
 import sys
 
+from readme_block import norm
+
 EVAL, SOURCE = sys.argv[1], sys.argv[2]
 FILES = sys.argv[3:]
 MARK = re.compile(r"^<!-- magtensor-eval (.*?) -->\s*$")
@@ -44,10 +46,6 @@ COLUMNS = {
     "eq. (32) compensated": "compensated_eq32_percent",
 }
 NUMBER = re.compile(r"^([+\-\u2212]?)(\d+)(?:\.(\d+))?(?: ?%)?$")
-
-
-def norm(line):
-    return " ".join(line.split())
 
 
 def blocks(path):

@@ -11,14 +11,13 @@ attribution of the refined goal's miss to the non-uniform re-radiation, and its 
 across cases), and the eddy method's refined fit is never worse than 5x. With README.md as third argument, the block after
 "<!-- eval.vehicle_localisation_spread -->" must be printed.
 usage: vehicle_spread.py EVAL vehicle.xml [README.md]"""
-import json
 import os
 import re
-import subprocess
 import sys
 import tempfile
 
 from readme_block import check_block
+from scenario_copies import eval_json, seed_of, uniform_response, with_seed, without_vehicle
 
 EVAL, SCENARIO = sys.argv[1], sys.argv[2]
 README = sys.argv[3] if len(sys.argv) > 3 else None
@@ -34,22 +33,16 @@ def say(line):
 
 
 def refined(path, compensation, method, extra=()):
-    out = subprocess.run([EVAL, "--scenario", path, "--json", "--method", method,
-                          "--localisation-compensation", compensation, *extra],
-                         capture_output=True, text=True, timeout=600)
-    if out.returncode != 0:
-        print(out.stderr)
-        sys.exit(1)
-    return json.loads(out.stdout)["localisation"]["refined"]["position_error_median_percent"]
+    doc = eval_json(EVAL, path, ["--method", method, "--localisation-compensation", compensation, *extra])
+    return doc["localisation"]["refined"]["position_error_median_percent"]
 
 
 text = open(SCENARIO).read()
-seed = re.search(r"<seed>(\d+)</seed>", text)
+seed = seed_of(text)
 target = re.search(r"<dipole>\s*<position unit=\"m\">([^<]*)</position>", text)
-cases = [("seed " + seed.group(1) + " (shipped)", text)]
+cases = [(f"seed {seed} (shipped)", text)]
 for k in range(1, SEEDS + 1):
-    cases.append((f"seed {int(seed.group(1)) + k}", text[:seed.start(1)] + str(int(seed.group(1)) + k)
-                  + text[seed.end(1):]))
+    cases.append((f"seed {seed + k}", with_seed(text, k)))
 for t in TARGETS:
     cases.append((f"target at ({t}) m", text[:target.start(1)] + t + text[target.end(1):]))
 
@@ -57,10 +50,8 @@ ratios, uniform_ratios, range_ratios = [], [], []
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "case.xml")
     for label, t in cases:
-        a, b = t.index("<vehicle>"), t.index("</vehicle>") + len("</vehicle>")
         variants = {}
-        for name, body in [("vehicle", t), ("none", t[:a] + t[b:]),
-                           ("uniform", t[:a] + '<vehicle response="uniform">' + t[a + len("<vehicle>"):])]:
+        for name, body in [("vehicle", t), ("none", without_vehicle(t)), ("uniform", uniform_response(t))]:
             with open(path, "w") as out:
                 out.write(body)
             variants[name] = (refined(path, "sensor-level", "none") if name == "none"
